@@ -1,0 +1,7 @@
+"""``python -m iapf``."""
+
+import sys
+
+from iapf.cli import main
+
+sys.exit(main())

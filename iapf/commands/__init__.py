@@ -1,0 +1,1 @@
+"""Subcommands of the ``iapf`` CLI, one module each, found automatically."""

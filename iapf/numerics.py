@@ -1,0 +1,87 @@
+"""Elementwise numerics shared by the scalar hot loop and the vectorized paths.
+
+The field, controller and unicycle formulas are written once against a tiny
+"ops" namespace. :data:`SCALAR` evaluates them on Python floats with :mod:`math`
+(a single robot's closed loop, where NumPy's per-call overhead would dominate);
+:data:`ARRAY` evaluates the same expressions on broadcast NumPy arrays (field maps,
+batched Monte Carlo). Tests check that both give the same numbers.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Final
+
+import numpy as np
+
+#: Largest exponent passed to ``exp``; ``exp(50)`` is ~5e21, far past any gate's
+#: saturation, and keeps ``math.exp`` from raising OverflowError.
+EXP_CLAMP: Final = 50.0
+#: Distances below this are treated as zero when forming unit vectors [m].
+DISTANCE_EPS: Final = 1e-9
+
+
+def _scalar_sinc(h: float) -> float:
+    if abs(h) < 1e-6:
+        return 1.0 - h * h / 6.0
+    return math.sin(h) / h
+
+
+class ScalarOps:
+    """Operations on Python floats (fast for one robot)."""
+
+    exp = staticmethod(math.exp)
+    sqrt = staticmethod(math.sqrt)
+    sin = staticmethod(math.sin)
+    cos = staticmethod(math.cos)
+    atan2 = staticmethod(math.atan2)
+    sinc = staticmethod(_scalar_sinc)
+
+    @staticmethod
+    def clip(a: float, lo: float, hi: float) -> float:
+        return lo if a < lo else hi if a > hi else a
+
+    @staticmethod
+    def maximum(a: float, b: float) -> float:
+        return a if a > b else b
+
+    @staticmethod
+    def minimum(a: float, b: float) -> float:
+        return a if a < b else b
+
+    @staticmethod
+    def where(cond: bool, a: float, b: float) -> float:
+        return a if cond else b
+
+
+class ArrayOps:
+    """The same operations on broadcast NumPy arrays."""
+
+    exp = staticmethod(np.exp)
+    sqrt = staticmethod(np.sqrt)
+    sin = staticmethod(np.sin)
+    cos = staticmethod(np.cos)
+    atan2 = staticmethod(np.arctan2)
+    clip = staticmethod(np.clip)
+    maximum = staticmethod(np.maximum)
+    minimum = staticmethod(np.minimum)
+    where = staticmethod(np.where)
+
+    @staticmethod
+    def sinc(h: Any) -> Any:
+        # np.sinc is the normalized sin(pi x)/(pi x).
+        return np.sinc(np.asarray(h) / np.pi)
+
+
+Ops = type[ScalarOps] | type[ArrayOps]
+SCALAR: Final = ScalarOps
+ARRAY: Final = ArrayOps
+
+
+def wrap_angle(angle: Any) -> Any:
+    """Wrap an angle to ``[-pi, pi)`` [rad].
+
+    Works on floats and arrays alike (Python's and NumPy's ``%`` both floor).
+    This is the project's one angle-wrap helper.
+    """
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi

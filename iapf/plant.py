@@ -1,0 +1,109 @@
+"""The plant contract shared by the ideal unicycle and the PyBullet robot.
+
+A plant is reset to a scenario, then stepped by one control period at a time with a
+:class:`~iapf.control.Command`; after each step it reports a :class:`State`. The one
+simulation loop (:func:`iapf.simulate.simulate`) drives any plant through this
+contract, so an ideal run and a physics run differ only in the plant.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Protocol
+
+from iapf.control import Command
+from iapf.kinematics import unicycle_step
+from iapf.scenario import Scenario
+
+
+@dataclass(frozen=True, slots=True)
+class State:
+    """What a plant reports after a reset or a step.
+
+    Attributes
+    ----------
+    x, y
+        Position of the robot's centre [m].
+    theta
+        Heading (yaw) [rad], in [-π, π).
+    t
+        Simulation time [s].
+    contact
+        The robot touches an obstacle.
+    fault
+        Why the plant can no longer be trusted (tipped over, NaN state, wheel slip),
+        or None.
+    """
+
+    x: float
+    y: float
+    theta: float
+    t: float
+    contact: bool = False
+    fault: str | None = None
+
+
+class Plant(Protocol):
+    """Reset, step, state: all the loop needs from a robot model."""
+
+    name: str
+
+    def reset(self, scenario: Scenario) -> State:
+        """Place the robot at the scenario's start pose at t = 0."""
+        ...
+
+    def step(self, command: Command, dt: float) -> State:
+        """Apply ``command`` for ``dt`` seconds and return the new state."""
+        ...
+
+    @property
+    def state(self) -> State:
+        """The latest state."""
+        ...
+
+    def close(self) -> None:
+        """Release any resources (a physics client, say)."""
+        ...
+
+
+class KinematicPlant:
+    """The ideal unicycle (Eq. 10), integrated exactly; contact from circle geometry."""
+
+    name = "kinematic"
+
+    def __init__(self) -> None:
+        self._state = State(0.0, 0.0, 0.0, 0.0)
+        self._scenario: Scenario | None = None
+        self._reach: list[float] = []
+
+    def reset(self, scenario: Scenario) -> State:
+        self._scenario = scenario
+        robot = scenario.robot.footprint_radius
+        self._reach = [robot + o.radius for o in scenario.obstacles]
+        start = scenario.start
+        self._state = self._with_contact(start.x, start.y, start.theta, 0.0)
+        return self._state
+
+    def step(self, command: Command, dt: float) -> State:
+        s = self._state
+        x, y, theta = unicycle_step(s.x, s.y, s.theta, command.v, command.omega, dt)
+        self._state = self._with_contact(x, y, theta, s.t + dt)
+        return self._state
+
+    @property
+    def state(self) -> State:
+        return self._state
+
+    def close(self) -> None:
+        self._scenario = None
+
+    def _with_contact(self, x: float, y: float, theta: float, t: float) -> State:
+        assert self._scenario is not None, "reset() first"
+        contact = False
+        for obs, reach in zip(self._scenario.obstacles, self._reach, strict=True):
+            cx, cy = obs.position(t)
+            if math.hypot(x - cx, y - cy) < reach:
+                contact = True
+                break
+        return State(x, y, theta, t, contact)
