@@ -16,9 +16,9 @@ class ControllerParams:
     """Gains and limits of the polar controller (Eq. 13-14)."""
 
     k_rho: float = param(0.5, "1/s", "Linear gain k_ρ of v = k_ρ ρ cos α", gt=0)
-    k_alpha: float = param(2.0, "1/s", "Angular gain k_α of ω = k_α α", gt=0)
+    k_alpha: float = param(4.0, "1/s", "Angular gain k_α of ω = k_α α", gt=0)
     v_max: float = param(0.5, "m/s", "Linear speed limit |v| <= v_max", gt=0)
-    omega_max: float = param(1.5, "rad/s", "Turn-rate limit |ω| <= ω_max", gt=0)
+    omega_max: float = param(2.0, "rad/s", "Turn-rate limit |ω| <= ω_max", gt=0)
     goal_tolerance: float = param(0.1, "m", "The goal counts as reached within this distance", gt=0)
 
 

@@ -7,12 +7,15 @@ Three planners share one interface:
   places, each needed for the goal to be an equilibrium at all (see
   ``docs/interpretation.md``):
 
-  1. ``psi`` (Eq. 5) is gated by the obstacle's Gompertz switch and multiplied by
-     the goal factor ``S_rg^n``, like the cone it accompanies. As printed it is
-     global and ungated, and still pushes ~0.25 at the goal.
+  1. ``psi`` (Eq. 5) is gated by a Gompertz switch of the obstacle (edge at
+     ``psi_reach`` times the cone's radius, so the turn starts before the robot
+     meets the cone) and multiplied by the goal factor ``S_rg^n``, like the cone
+     it accompanies. As printed it is global and ungated, and still pushes ~0.25
+     at the goal, so the goal is not an equilibrium.
   2. The virtual obstacle of Eq. 6-7 uses the true distance ``S_aor = ||q_ao - q||``
-     and an influence radius ``D/2 + r`` (it stands for the pair and the gap
-     between them), instead of ``||q_ao - q|| / (2r)`` gated at ``r``.
+     and an influence radius ``virtual_reach * D/2 + r`` (it stands for the pair
+     and the gap between them), instead of ``||q_ao - q|| / (2r)`` gated at ``r``,
+     whose cone outweighs the attraction over several metres.
 
 - ``iapf-literal``: Eq. 4-8 exactly as printed, kept so reports show both.
 
@@ -43,8 +46,8 @@ Point = tuple[Num, Num]
 class TapfParams:
     """Parameters of the traditional APF (Eq. 1-2)."""
 
-    xi: float = param(2.0, "1/m^2", "Attractive gain ξ", gt=0)
-    eta: float = param(20.0, "m^2", "Repulsive gain η", gt=0)
+    xi: float = param(2.25, "1/m^2", "Attractive gain ξ", gt=0)
+    eta: float = param(2000.0, "m^2", "Repulsive gain η", gt=0)
     r: float = param(2.0, "m", "Influence radius r of each obstacle", gt=0)
     s_floor: float = param(1e-3, "m", "Distance floor keeping 1/S_or finite", gt=0)
 
@@ -53,10 +56,16 @@ class TapfParams:
 class IapfParams:
     """Parameters of the improved APF (Eq. 4-8)."""
 
-    xi: float = param(2.0, "1/m^2", "Attractive gain ξ", gt=0)
+    xi: float = param(2.25, "1/m^2", "Attractive gain ξ", gt=0)
     eta_per_xi: float = param(10.0, "1", "η/ξ; the paper sets η = 10ξ", gt=0)
     r: float = param(1.5, "m", "Influence radius r: the Gompertz switch's edge", gt=0)
-    n: float = param(2.0, "1", "Exponent n of the GNRON goal factor S_rg^n", ge=1)
+    n: float = param(1.9, "1", "Exponent n of the GNRON goal factor S_rg^n", ge=1)
+    psi_reach: float = param(
+        1.25, "1", "Working variant: ψ is gated at this multiple of the cone's radius", gt=0
+    )
+    virtual_reach: float = param(
+        1.15, "1", "Working variant: virtual obstacle radius = virtual_reach·D/2 + r", gt=0
+    )
 
     @property
     def eta(self) -> float:
@@ -190,7 +199,7 @@ class IapfPlanner(_PlannerBase):
         cone = fields.cone(obs, scale, radius, eta, ops)
         if not gated:
             return fields.product(cone, factor) + deflect
-        gate = fields.gate_term(obs, scale, radius, eta, ops)
+        gate = fields.gate_term(obs, scale, radius * self.params.psi_reach, eta, ops)
         return fields.product(cone + fields.product(gate, deflect), factor)
 
     def _virtual(self, q: Point, a: Point, b: Point, factor: Term, ops: Ops) -> Term:
@@ -204,7 +213,8 @@ class IapfPlanner(_PlannerBase):
         if self.variant == "literal":
             term = self._obstacle(q, mid, factor, 1.0 / (2.0 * r), r, ops, gated=False)
         else:
-            term = self._obstacle(q, mid, factor, 1.0, 0.5 * gap + r, ops, gated=True)
+            reach = 0.5 * gap * self.params.virtual_reach + r
+            term = self._obstacle(q, mid, factor, 1.0, reach, ops, gated=True)
         return term.scaled(active)
 
 

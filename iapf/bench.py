@@ -1,0 +1,52 @@
+"""Throughput benchmarks behind ``iapf bench``.
+
+Each figure is measured in this process; ratios compare against a baseline run in
+the same process, so a busy machine skews both sides alike.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from iapf.montecarlo import perturb, run_batch
+from iapf.plant import KinematicPlant
+from iapf.planners import make_planner
+from iapf.scenario import resolve_scenario
+from iapf.simulate import simulate
+
+
+def _best_of(repeats: int, fn: Callable[[], float]) -> float:
+    """The best (highest) rate of ``repeats`` measurements: the least disturbed one."""
+    return max(fn() for _ in range(repeats))
+
+
+def kinematic_steps_per_s(scenario: str = "EN3", repeats: int = 3) -> float:
+    """Control steps per second of one IAPF run on the ideal plant, planner and
+    controller included (the whole :func:`iapf.simulate.simulate` loop)."""
+    sc = resolve_scenario(scenario)
+
+    def once() -> float:
+        result = simulate(sc, "iapf", KinematicPlant())
+        return result.metrics.steps / result.wall_time_s
+
+    return _best_of(repeats, once)
+
+
+def batched_robot_steps_per_s(
+    n: int = 10_000, steps: int = 100, scenario: str = "EN3", seed: int = 0, repeats: int = 3
+) -> float:
+    """Robot-steps per second of IAPF on ``n`` perturbed copies of ``scenario``
+    stepped together (:func:`iapf.montecarlo.run_batch`)."""
+    sc = resolve_scenario(scenario)
+    planner = make_planner("iapf", iapf=sc.planners.iapf)
+    scenes = perturb(sc, n, np.random.default_rng(seed))
+
+    def once() -> float:
+        started = time.perf_counter()
+        run_batch(scenes, planner, sc, steps)
+        return n * steps / (time.perf_counter() - started)
+
+    return _best_of(repeats, once)

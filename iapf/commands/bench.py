@@ -1,0 +1,60 @@
+"""``iapf bench [--json]``: throughput figures of the planner, the batch and the physics."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from collections.abc import Callable
+from typing import Any
+
+from iapf import bench
+
+
+def _kinematic() -> float:
+    return bench.kinematic_steps_per_s()
+
+
+def _batched() -> float:
+    return bench.batched_robot_steps_per_s()
+
+
+def _physics() -> float:
+    from iapf.physics import physics_loop_vs_raw_step
+    from iapf.scenario import resolve_scenario
+
+    return float(physics_loop_vs_raw_step(resolve_scenario("EN3")))
+
+
+def _pool() -> float:
+    from iapf.batch.bench import process_pool_speedup
+
+    return float(process_pool_speedup())
+
+
+FIGURES: dict[str, Callable[[], float]] = {
+    "kinematic_steps_per_s": _kinematic,
+    "batched_robot_steps_per_s": _batched,
+    "physics_loop_vs_raw_step": _physics,
+    "process_pool_speedup_2_workers": _pool,
+}
+
+
+def register(sub: Any) -> None:
+    """Add the ``bench`` subcommand."""
+    p: argparse.ArgumentParser = sub.add_parser("bench", help="measure throughput")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument(
+        "--only", choices=sorted(FIGURES), action="append", help="measure only these figures"
+    )
+    p.set_defaults(func=_main)
+
+
+def _main(args: argparse.Namespace) -> int:
+    names = args.only or list(FIGURES)
+    figures = {name: round(FIGURES[name](), 4) for name in names}
+    if args.json:
+        print(json.dumps(figures))
+    else:
+        for name, value in figures.items():
+            print(f"{name:34s} {value:,.3f}")
+    return 0
