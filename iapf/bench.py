@@ -6,6 +6,7 @@ the same process, so a busy machine skews both sides alike.
 
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Callable
 
@@ -36,17 +37,24 @@ def kinematic_steps_per_s(scenario: str = "EN3", repeats: int = 3) -> float:
 
 
 def batched_robot_steps_per_s(
-    n: int = 10_000, steps: int = 100, scenario: str = "EN3", seed: int = 0, repeats: int = 3
+    n: int = 10_000,
+    steps: int = 100,
+    scenario: str = "EN3",
+    seed: int = 0,
+    repeats: int = 3,
+    threads: int | None = None,
 ) -> float:
     """Robot-steps per second of IAPF on ``n`` perturbed copies of ``scenario``
-    stepped together (:func:`iapf.montecarlo.run_batch`)."""
+    stepped together (:func:`iapf.montecarlo.run_batch`), split over ``threads``
+    chunks (default: one per core, at most 2)."""
+    threads = threads or min(2, os.cpu_count() or 1)
     sc = resolve_scenario(scenario)
     planner = make_planner("iapf", iapf=sc.planners.iapf)
     scenes = perturb(sc, n, np.random.default_rng(seed))
 
     def once() -> float:
         started = time.perf_counter()
-        run_batch(scenes, planner, sc, steps)
+        run_batch(scenes, planner, sc, steps, threads)
         return n * steps / (time.perf_counter() - started)
 
     return _best_of(repeats, once)

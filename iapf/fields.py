@@ -119,9 +119,9 @@ def gompertz(s: Num, radius: float | Num, eta: float, ops: Ops) -> tuple[Num, Nu
 def goal_factor(goal: Offset, n: float, ops: Ops) -> Term:
     """The GNRON multiplier ``S_rg^n`` of Eq. 4 and its gradient (n >= 1)."""
     s = goal.s
-    p = s**n
-    dp_ds = n * s ** (n - 1.0)
-    return Term(p, dp_ds * goal.ux, dp_ds * goal.uy)
+    s_n1 = s ** (n - 1.0)  # one power call serves both; pow dominates on arrays
+    dp_ds = n * s_n1
+    return Term(s_n1 * s, dp_ds * goal.ux, dp_ds * goal.uy)
 
 
 def cone(obs: Offset, scale: float, radius: float | Num, eta: float, ops: Ops) -> Term:

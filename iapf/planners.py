@@ -34,7 +34,7 @@ import numpy as np
 from numpy.typing import NDArray
 from pydantic.dataclasses import dataclass as pdataclass
 
-from iapf import fields
+from iapf import fastpath, fields
 from iapf.fields import Num, Term
 from iapf.numerics import ARRAY, SCALAR, Ops
 from iapf.params import STRICT, param
@@ -117,6 +117,13 @@ class _PlannerBase:
         t = self.term((x, y), goal, obstacles, SCALAR)
         return -t.dx, -t.dy
 
+    def force_array(
+        self, qx: Any, qy: Any, goal: tuple[Any, Any], obstacles: Sequence[Point]
+    ) -> tuple[Any, Any]:
+        """Force (F_x, F_y) at many points at once: arrays broadcast with each other."""
+        t = self.term((qx, qy), goal, obstacles, ARRAY)
+        return -t.dx, -t.dy
+
     def evaluate(
         self,
         points: NDArray[np.float64],
@@ -167,6 +174,21 @@ class IapfPlanner(_PlannerBase):
         self.params = params or IapfParams()
         self.variant = variant
         self.name = "iapf" if variant == "working" else "iapf-literal"
+
+    def force(
+        self, x: float, y: float, goal: tuple[float, float], obstacles: Sequence[Point]
+    ) -> tuple[float, float]:
+        if self.variant == "literal":
+            return super().force(x, y, goal, obstacles)
+        # The fused kernel computes the same numbers as term() (tests/test_fastpath.py).
+        return fastpath.iapf_force(x, y, goal, obstacles, self.params)  # type: ignore[no-any-return]
+
+    def force_array(
+        self, qx: Any, qy: Any, goal: tuple[Any, Any], obstacles: Sequence[Point]
+    ) -> tuple[Any, Any]:
+        if self.variant == "literal":
+            return super().force_array(qx, qy, goal, obstacles)
+        return fastpath.iapf_force(qx, qy, goal, obstacles, self.params, ARRAY)  # type: ignore[no-any-return]
 
     def term(self, q: Point, goal: Point, obstacles: Sequence[Point], ops: Ops) -> Term:
         p = self.params

@@ -74,13 +74,14 @@ class KinematicPlant:
 
     def __init__(self) -> None:
         self._state = State(0.0, 0.0, 0.0, 0.0)
-        self._scenario: Scenario | None = None
-        self._reach: list[float] = []
+        # (centre x, centre y, velocity x, velocity y, contact distance) per obstacle.
+        self._circles: list[tuple[float, float, float, float, float]] = []
 
     def reset(self, scenario: Scenario) -> State:
-        self._scenario = scenario
         robot = scenario.robot.footprint_radius
-        self._reach = [robot + o.radius for o in scenario.obstacles]
+        self._circles = [
+            (*o.centre, *o.velocity, robot + o.radius) for o in scenario.obstacles
+        ]
         start = scenario.start
         self._state = self._with_contact(start.x, start.y, start.theta, 0.0)
         return self._state
@@ -96,14 +97,12 @@ class KinematicPlant:
         return self._state
 
     def close(self) -> None:
-        self._scenario = None
+        self._circles = []
 
     def _with_contact(self, x: float, y: float, theta: float, t: float) -> State:
-        assert self._scenario is not None, "reset() first"
         contact = False
-        for obs, reach in zip(self._scenario.obstacles, self._reach, strict=True):
-            cx, cy = obs.position(t)
-            if math.hypot(x - cx, y - cy) < reach:
+        for cx, cy, vx, vy, reach in self._circles:
+            if math.hypot(x - cx - vx * t, y - cy - vy * t) < reach:
                 contact = True
                 break
         return State(x, y, theta, t, contact)

@@ -132,7 +132,7 @@ def simulate(
     goal = (scenario.goal.x, scenario.goal.y)
     ctrl = scenario.controller
     watch = _StuckWatch(scenario.simulation.stuck_window, scenario.simulation.stuck_progress)
-    obstacles = scenario.obstacles
+    motion = [(*o.centre, *o.velocity) for o in scenario.obstacles]
     state = plant.reset(scenario)
     rows: list[tuple[float, float, float, float, float, float]] = []
     while True:
@@ -140,7 +140,8 @@ def simulate(
         ended = _check(state, rho, scenario, watch)
         if ended is not None:
             break
-        centres = [o.position(state.t) for o in obstacles]
+        t = state.t
+        centres = [(cx + vx * t, cy + vy * t) for cx, cy, vx, vy in motion]
         fx, fy = planner.force(state.x, state.y, goal, centres)
         v, omega = polar_law(state.x, state.y, state.theta, fx, fy, goal, ctrl)
         rows.append((state.t, state.x, state.y, state.theta, v, omega))

@@ -1,0 +1,84 @@
+"""``iapf evaluate --out DIR``: EN1-EN6 x planners x plants, with tables and figures."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any
+
+from iapf.errors import IapfError
+from iapf.evaluate import DEFAULT_PLANNERS, DEFAULT_PLANTS, evaluate
+from iapf.planners import PLANNER_NAMES
+from iapf.plants import PLANT_NAMES
+from iapf.scenario import bundled_scenarios
+from iapf.simulate import RunResult
+
+
+def _names(allowed: tuple[str, ...]) -> Any:
+    def parse(text: str) -> tuple[str, ...]:
+        names = tuple(n.strip() for n in text.split(",") if n.strip())
+        unknown = [n for n in names if n not in allowed]
+        if unknown or not names:
+            raise argparse.ArgumentTypeError(
+                f"unknown {', '.join(unknown) or 'empty list'}; choose from {', '.join(allowed)}"
+            )
+        return names
+
+    return parse
+
+
+def register(sub: Any) -> None:
+    """Add the ``evaluate`` subcommand."""
+    p: argparse.ArgumentParser = sub.add_parser(
+        "evaluate", help="run the bundled scenarios with every planner on both plants"
+    )
+    p.add_argument("--out", type=Path, default=Path("results"), help="output folder")
+    p.add_argument("--planners", type=_names(PLANNER_NAMES), default=DEFAULT_PLANNERS)
+    p.add_argument("--plants", type=_names(PLANT_NAMES), default=DEFAULT_PLANTS)
+    p.add_argument("--scenario", type=Path, action="append", help="scenario file (repeatable)")
+    p.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
+    p.add_argument("--no-figures", action="store_true", help="skip the figures")
+    p.set_defaults(func=_main)
+
+
+def _progress(result: RunResult) -> None:
+    print(
+        f"  {result.scenario:4s} {result.planner:13s} {result.plant:9s} {result.reason.value}",
+        file=sys.stderr,
+    )
+
+
+def _main(args: argparse.Namespace) -> int:
+    files = args.scenario or list(bundled_scenarios())
+    if args.workers < 1:
+        raise IapfError(f"--workers must be at least 1, got {args.workers}")
+    ev = evaluate(
+        args.out,
+        files,
+        args.planners,
+        args.plants,
+        figures=not args.no_figures,
+        workers=args.workers,
+        on_done=_progress,
+    )
+    from iapf.manifest import write_manifest
+
+    write_manifest(
+        args.out,
+        command=_argv(args),
+        scenarios={p.stem: Path(p) for p in files},
+        parameters={"planners": list(args.planners), "plants": list(args.plants)},
+        seeds=[],
+    )
+    reached = sum(r.success for r in ev.results)
+    print(f"{len(ev.results)} runs, {reached} reached the goal; wrote {len(ev.files)} files to {args.out}")
+    return 0
+
+
+def _argv(args: argparse.Namespace) -> list[str]:
+    argv = ["evaluate", "--out", str(args.out), "--planners", ",".join(args.planners)]
+    argv += ["--plants", ",".join(args.plants), "--workers", str(args.workers)]
+    for path in args.scenario or []:
+        argv += ["--scenario", str(path)]
+    return argv + (["--no-figures"] if args.no_figures else [])
