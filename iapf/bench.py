@@ -13,8 +13,8 @@ from collections.abc import Callable
 import numpy as np
 
 from iapf.montecarlo import perturb, run_batch
-from iapf.plant import KinematicPlant
 from iapf.planners import make_planner
+from iapf.plant import KinematicPlant
 from iapf.scenario import resolve_scenario
 from iapf.simulate import simulate
 

@@ -95,6 +95,12 @@ def pair_deviations(results: Sequence[RunResult]) -> dict[tuple[str, str], Ideal
     }
 
 
+def _pair(a: float, b: float, digits: int = 2) -> str:
+    """``a | b`` for a Markdown cell ("-" for NaN)."""
+    cells = ["-" if math.isnan(v) else f"{v:.{digits}f}" for v in (a, b)]
+    return f"{cells[0]} \\| {cells[1]}"
+
+
 def ideal_vs_physics_markdown(
     results: Sequence[RunResult], deviations: dict[tuple[str, str], IdealVsPhysics]
 ) -> str:
@@ -113,14 +119,10 @@ def ideal_vs_physics_markdown(
         i, p = runs[(scenario, planner, "kinematic")], runs[(scenario, planner, "bullet")]
         mi, mp = i.metrics, p.metrics
 
-        def pair(a: float, b: float, digits: int = 2) -> str:
-            fmt = (lambda v: "-" if math.isnan(v) else f"{v:.{digits}f}")
-            return f"{fmt(a)} \\| {fmt(b)}"
-
         lines.append(
             f"| {scenario} | {planner} | {i.reason.value} \\| {p.reason.value} "
-            f"| {pair(mi.d_trav_m, mp.d_trav_m)} | {pair(mi.e_rg_m, mp.e_rg_m, 3)} "
-            f"| {pair(mi.d_min_m, mp.d_min_m)} | {pair(mi.time_to_goal_s, mp.time_to_goal_s, 1)} "
+            f"| {_pair(mi.d_trav_m, mp.d_trav_m)} | {_pair(mi.e_rg_m, mp.e_rg_m, 3)} "
+            f"| {_pair(mi.d_min_m, mp.d_min_m)} | {_pair(mi.time_to_goal_s, mp.time_to_goal_s, 1)} "
             f"| {dev.frechet_m:.3f} | {dev.rms_m:.3f} |"
         )
     return "\n".join(lines) + "\n"
@@ -195,7 +197,7 @@ TABLE2_NOTES = {
         "on y = 5, the force has no y component anywhere on that line and nothing breaks the "
         "symmetry, so TAPF stalls in front of the obstacle; the paper's success there needs a "
         "perturbation it does not describe: moving the start 2 cm off the line is enough "
-        "(tests/test_tapf_symmetry.py). D_trav of stalled runs counts the back-and-forth motion at the "
+        "(tests/test_tapf_symmetry.py). D_trav of stalled runs counts the back-and-forth at the "
         "stall until the stuck detector ends the run, so it exceeds the paper's. The paper's "
         "EN6 row is inconsistent in itself (D_trav 1.6 m from a start 10 m away, E_rg 5.37 m)."
     ),

@@ -1,9 +1,9 @@
 """Many ideal robots stepped together, vectorized over the batch (Monte Carlo use).
 
 The planner's field is the same code as the single-robot loop, evaluated with
-:data:`iapf.numerics.ARRAY` ops on arrays of shape (N,) (``Planner.force_array``). The polar law (Eq. 11-14)
-and the exact unicycle step (Eq. 10) are written here for a heading kept as a unit
-vector ``(cos θ, sin θ)``: the same mathematics with two trigonometric calls a step
+:data:`iapf.numerics.ARRAY` ops on arrays of shape (N,) (``Planner.force_array``).
+The polar law (Eq. 11-14) and the exact unicycle step (Eq. 10) are written here for
+a heading kept as a unit vector ``(cos θ, sin θ)``: the same mathematics with two trigonometric calls a step
 instead of seven, which is what bounds a batch's speed (NumPy's float64 ``sin`` is
 ~30 times slower than a multiply). ``tests/test_montecarlo.py`` checks a batch
 against the single-robot loop.
@@ -11,6 +11,7 @@ against the single-robot loop.
 
 from __future__ import annotations
 
+import itertools
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
@@ -52,7 +53,9 @@ class PerturbedScenes:
 
     def chunk(self, lo: int, hi: int) -> PerturbedScenes:
         """Copies ``lo`` to ``hi - 1``."""
-        return PerturbedScenes(self.start[lo:hi], self.goal[lo:hi], self.centres[lo:hi], self.velocity)
+        return PerturbedScenes(
+            self.start[lo:hi], self.goal[lo:hi], self.centres[lo:hi], self.velocity
+        )
 
 
 def perturb(
@@ -166,7 +169,7 @@ def run_batch(
     """
     n = scenes.size
     bounds = np.linspace(0, n, max(1, threads) + 1).astype(int)
-    chunks = [scenes.chunk(lo, hi) for lo, hi in zip(bounds[:-1], bounds[1:], strict=True)]
+    chunks = [scenes.chunk(lo, hi) for lo, hi in itertools.pairwise(bounds)]
     if len(chunks) == 1:
         parts = [_run_chunk(chunks[0], planner, scenario, steps)]
     else:

@@ -73,7 +73,9 @@ class ArrayOps:
         return np.sinc(np.asarray(h) / np.pi)
 
 
-Ops = type[ScalarOps] | type[ArrayOps]
+#: An ops namespace: :class:`ScalarOps` or :class:`ArrayOps`. Duck-typed on purpose:
+#: the same expression returns a float for one and an array for the other.
+Ops = Any
 SCALAR: Final = ScalarOps
 ARRAY: Final = ArrayOps
 

@@ -181,14 +181,14 @@ class IapfPlanner(_PlannerBase):
         if self.variant == "literal":
             return super().force(x, y, goal, obstacles)
         # The fused kernel computes the same numbers as term() (tests/test_fastpath.py).
-        return fastpath.iapf_force(x, y, goal, obstacles, self.params)  # type: ignore[no-any-return]
+        return fastpath.iapf_force(x, y, goal, obstacles, self.params)
 
     def force_array(
         self, qx: Any, qy: Any, goal: tuple[Any, Any], obstacles: Sequence[Point]
     ) -> tuple[Any, Any]:
         if self.variant == "literal":
             return super().force_array(qx, qy, goal, obstacles)
-        return fastpath.iapf_force(qx, qy, goal, obstacles, self.params, ARRAY)  # type: ignore[no-any-return]
+        return fastpath.iapf_force(qx, qy, goal, obstacles, self.params, ARRAY)
 
     def term(self, q: Point, goal: Point, obstacles: Sequence[Point], ops: Ops) -> Term:
         p = self.params

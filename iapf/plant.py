@@ -79,9 +79,7 @@ class KinematicPlant:
 
     def reset(self, scenario: Scenario) -> State:
         robot = scenario.robot.footprint_radius
-        self._circles = [
-            (*o.centre, *o.velocity, robot + o.radius) for o in scenario.obstacles
-        ]
+        self._circles = [(*o.centre, *o.velocity, robot + o.radius) for o in scenario.obstacles]
         start = scenario.start
         self._state = self._with_contact(start.x, start.y, start.theta, 0.0)
         return self._state

@@ -121,9 +121,7 @@ def _gr(paper: bool | None, ours: bool) -> str:
     return f"{'Y' if paper else 'N'} / {mark}{same}"
 
 
-def table2_markdown(
-    results: Sequence[RunResult], notes: Mapping[str, str] | None = None
-) -> str:
+def table2_markdown(results: Sequence[RunResult], notes: Mapping[str, str] | None = None) -> str:
     """The paper's Table 2 beside ours, cell by cell: ``paper / ours (ours - paper)``.
 
     ``results`` are kinematic runs; planners without a paper column (``iapf-literal``)
@@ -157,8 +155,11 @@ def table2_markdown(
             rows["E_rg (m)"].append(_cell(ref.e_rg_m if ref else None, m.e_rg_m))
             rows["D_min (m)"].append(_cell(ref.d_min_m if ref else None, m.d_min_m))
         lines += [f"| {name} | " + " | ".join(cells) + " |" for name, cells in rows.items()]
-        reasons = ", ".join(f"{env}: {by_key[(planner, env)].reason.value}" for env in envs
-                            if (planner, env) in by_key)
+        reasons = ", ".join(
+            f"{env}: {by_key[(planner, env)].reason.value}"
+            for env in envs
+            if (planner, env) in by_key
+        )
         lines += ["", f"Termination: {reasons}.", ""]
         if ref_mean := _mean_dmin(planner, envs, by_key, paper):
             lines += [ref_mean, ""]

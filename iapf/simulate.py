@@ -12,8 +12,8 @@ from numpy.typing import NDArray
 
 from iapf.control import Command, polar_law
 from iapf.metrics import Metrics, compute_metrics
-from iapf.plant import Plant, State
 from iapf.planners import IapfPlanner, TapfPlanner, make_planner
+from iapf.plant import Plant, State
 from iapf.scenario import Scenario
 
 

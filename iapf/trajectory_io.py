@@ -19,7 +19,9 @@ def write_trajectory_csv(result: RunResult, path: Path) -> Path:
     """The sampled trajectory, one row per control step, columns :data:`TRAJECTORY_COLUMNS`."""
     tr = result.trajectory
     data = np.column_stack([tr.t, tr.x, tr.y, tr.theta, tr.v, tr.omega])
-    np.savetxt(path, data, delimiter=",", header=",".join(TRAJECTORY_COLUMNS), comments="", fmt="%.9g")
+    np.savetxt(
+        path, data, delimiter=",", header=",".join(TRAJECTORY_COLUMNS), comments="", fmt="%.9g"
+    )
     return path
 
 

@@ -46,11 +46,18 @@ def score(params: IapfParams) -> dict[str, float | str]:
         reached += result.reason is Reason.REACHED
         d_min[env], d_trav[env] = result.metrics.d_min_m, result.metrics.d_trav_m
     dd = max(abs(d_min[e] - paper[("iapf", e)].d_min_m) for e in ENVS)
-    dt = max(abs(d_trav[e] - paper[("iapf", e)].d_trav_m) / paper[("iapf", e)].d_trav_m for e in ENVS)
+    dt = max(
+        abs(d_trav[e] - paper[("iapf", e)].d_trav_m) / paper[("iapf", e)].d_trav_m for e in ENVS
+    )
     mean = sum(d_min.values()) / len(ENVS)
     worst = max(dd / 0.30, dt / 0.15, abs(mean - 2.22) / 0.10)
-    return {"reached": reached, "max_dmin_err_m": dd, "max_dtrav_err": dt, "mean_dmin_m": mean,
-            "worst_normalised": worst}
+    return {
+        "reached": reached,
+        "max_dmin_err_m": dd,
+        "max_dtrav_err": dt,
+        "mean_dmin_m": mean,
+        "worst_normalised": worst,
+    }
 
 
 def main() -> int:

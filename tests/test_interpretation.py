@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from iapf.plant import KinematicPlant
 from iapf.planners import IapfParams, IapfPlanner
+from iapf.plant import KinematicPlant
 from iapf.scenario import resolve_scenario
 from iapf.simulate import Reason, simulate
 
@@ -18,7 +18,9 @@ def test_psi_gated_at_the_cone_edge_turns_too_late(env: str) -> None:
 
 @pytest.mark.parametrize("env", ["EN1", "EN3"])
 def test_psi_gated_a_little_outside_the_cone_turns_in_time(env: str) -> None:
-    early = simulate(resolve_scenario(env), IapfPlanner(IapfParams(psi_reach=1.1)), KinematicPlant())
+    early = simulate(
+        resolve_scenario(env), IapfPlanner(IapfParams(psi_reach=1.1)), KinematicPlant()
+    )
     assert early.reason is Reason.REACHED
 
 

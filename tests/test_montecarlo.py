@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from iapf.montecarlo import PerturbedScenes, perturb, run_batch, unicycle_vector_step
 from iapf.kinematics import unicycle_step
+from iapf.montecarlo import PerturbedScenes, perturb, run_batch, unicycle_vector_step
 from iapf.numerics import ARRAY
-from iapf.plant import KinematicPlant
 from iapf.planners import make_planner
+from iapf.plant import KinematicPlant
 from iapf.scenario import Goal, Obstacle, Pose, Scenario, resolve_scenario
 from iapf.simulate import Reason, simulate
 

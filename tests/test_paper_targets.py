@@ -54,5 +54,7 @@ def test_literal_iapf_stalls_where_the_print_predicts() -> None:
     # Eq. 5 as printed pushes ~0.25 in +y at the goal; Eq. 7 as printed outweighs the
     # attraction around the SSOD pair (DESIGN.md points 2 and 3).
     en1, en3 = _run("EN1", "iapf-literal"), _run("EN3", "iapf-literal")
-    assert en1.reason is Reason.STUCK and 0.1 < en1.metrics.e_rg_m < 0.5
-    assert en3.reason is Reason.STUCK and en3.metrics.e_rg_m > 5.0
+    assert en1.reason is Reason.STUCK
+    assert 0.1 < en1.metrics.e_rg_m < 0.5
+    assert en3.reason is Reason.STUCK
+    assert en3.metrics.e_rg_m > 5.0

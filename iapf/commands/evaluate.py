@@ -72,7 +72,10 @@ def _main(args: argparse.Namespace) -> int:
         seeds=[],
     )
     reached = sum(r.success for r in ev.results)
-    print(f"{len(ev.results)} runs, {reached} reached the goal; wrote {len(ev.files)} files to {args.out}")
+    print(
+        f"{len(ev.results)} runs, {reached} reached the goal; "
+        f"wrote {len(ev.files)} files to {args.out}"
+    )
     return 0
 
 
