@@ -1,25 +1,32 @@
 # The two commands of the README: `make evaluate` (main job) and `make test`.
 # Both set everything up on a fresh machine: a Python 3.11 virtual environment in .venv.
+# On Linux x86_64 every package comes from requirements/lock.txt, checked against its
+# sha256 (--require-hashes); elsewhere the lock does not apply and pip resolves.
 PYTHON ?= python3.11
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 OUT    ?= results
+PIP    := $(BIN)/python -m pip --disable-pip-version-check
 
 .PHONY: evaluate test lint venv clean
 
-$(BIN)/iapf: pyproject.toml
+$(BIN)/iapf: pyproject.toml requirements/lock.txt
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/pip install --quiet --upgrade pip
-	$(BIN)/pip install --quiet -e ".[dev,cluster]"
+	if [ "$$(uname -sm)" = "Linux x86_64" ]; then \
+	  $(PIP) install --quiet --require-hashes --no-deps -r requirements/lock.txt && \
+	  $(PIP) install --quiet --no-deps --no-build-isolation -e . ; \
+	else \
+	  $(PIP) install --quiet -e ".[dev,cluster]" ; \
+	fi
 	touch $@
 
 venv: $(BIN)/iapf
 
 evaluate: venv
-	$(BIN)/iapf evaluate --out $(OUT)
+	MPLBACKEND=Agg $(BIN)/iapf evaluate --out $(OUT)
 
 test: venv
-	$(BIN)/python -m pytest
+	MPLBACKEND=Agg $(BIN)/python -m pytest
 
 lint: venv
 	$(BIN)/ruff check .

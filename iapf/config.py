@@ -25,7 +25,9 @@ class SimulationParams:
 class PhysicsParams:
     """The PyBullet world (used by the bullet plant only)."""
 
-    physics_dt: float = param(0.005, "s", "Physics step; must divide the control period", gt=0)
+    physics_dt: float = param(
+        0.0005, "s", "Physics step; the control period must be a whole multiple of it", gt=0
+    )
     gravity: float = param(9.81, "m/s^2", "Gravity, pointing down", gt=0)
     wheel_friction: float = param(1.0, "1", "Lateral friction of the driven wheels", ge=0)
     caster_friction: float = param(0.0, "1", "Lateral friction of the passive caster", ge=0)
@@ -34,4 +36,7 @@ class PhysicsParams:
     tip_angle: float = param(0.5, "rad", "Roll or pitch past this is a 'fault' (tipped)", gt=0)
     slip_threshold: float = param(
         0.5, "m/s", "Wheel rim speed minus ground speed past this is a 'fault' (slip)", gt=0
+    )
+    slip_duration: float = param(
+        0.5, "s", "Slip must stay past slip_threshold this long to be a 'fault'", ge=0
     )

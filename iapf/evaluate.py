@@ -143,7 +143,8 @@ def write_figures(
     for r in results:
         if r.plant == "kinematic":
             kinematic.setdefault(r.scenario, []).append(r)
-    written = [plots.figure4(kinematic, fig_dir / "figure4.png")]
+    by_name = {sc.name: sc for sc in scenarios}
+    written = [plots.figure4(kinematic, fig_dir / "figure4.png", scenarios=by_name)]
     for sc in scenarios:
         for planner in planners:
             name = f"field_{sc.name}_{planner}.png"
@@ -153,7 +154,8 @@ def write_figures(
         ideal = runs.get((scenario, planner, "kinematic"))
         if plant == "bullet" and ideal is not None:
             path = fig_dir / f"overlay_{scenario}_{planner}.png"
-            written.append(compare_plots.overlay_figure(ideal, physics, path))
+            sc = by_name.get(scenario)
+            written.append(compare_plots.overlay_figure(ideal, physics, path, scenario=sc))
     return written
 
 

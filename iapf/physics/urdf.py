@@ -1,0 +1,186 @@
+"""The differential-drive robot's URDF, rendered from its one spec (pure string work).
+
+``sim_assets/diffbot.urdf`` is the output of :func:`render_urdf` for
+``sim_assets/diffbot.yaml``; a test checks the committed file equals the rendering,
+so the wheel-speed mapper, the kinematic collision radius and the simulated robot
+can never disagree about a dimension.
+
+Geometry (base link frame: origin at the midpoint of the wheel axle, x forward,
+y left, z up; it sits at height ``wheel_radius`` when the robot stands on flat
+ground):
+
+- ``base_link``: the chassis, a vertical cylinder of radius ``footprint_radius``
+  (so the robot's bounding circle seen from above is the chassis itself) and height
+  ``body_height``, its bottom :data:`GROUND_CLEARANCE` above the ground.
+- ``left_wheel`` / ``right_wheel``: cylinders of ``wheel_radius`` and
+  ``wheel_width`` on continuous joints about +y at y = ±``track``/2; a positive
+  joint velocity drives the robot forward.
+- ``rear_caster`` / ``front_caster``: passive spheres of ``caster_radius`` on fixed
+  joints behind and ahead of the axle; the rear one touches the ground. They are passive
+  because their friction is set to ``PhysicsParams.caster_friction`` (0 by
+  default): ideal ball casters carry load but exert no traction.
+
+Why two casters: the polar controller may reverse (Eq. 13 lets v < 0) and the
+command can jump from +v_max to −v_max in one step; on one caster the robot then
+pitches onto its chassis edge (measured: tilt 0.155 rad, the edge touching the
+ground). The front caster is a guard: it sits :data:`FRONT_CASTER_GAP` above the
+ground, so the robot stands on three points (wheels and rear caster) and the load
+on the driven wheels is determined. With all four touching, the contact solver is
+free to put the whole weight on the casters, and the wheels then spin without grip
+(measured with a tall chassis). The centre of mass sits :data:`COM_BEHIND_AXLE`
+behind the axle, so the robot leans on the rear caster at rest.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from iapf.assets import sim_assets_dir
+from iapf.robot import RobotSpec
+
+#: Gap between the chassis bottom and the ground [m].
+GROUND_CLEARANCE = 0.03
+#: The chassis's centre of mass lies this far behind the axle [m]; about
+#: COM_BEHIND_AXLE / caster setback of the chassis weight rests on the rear caster.
+COM_BEHIND_AXLE = 0.02
+#: Height of the front caster's bottom above flat ground [m]: it touches only when
+#: the robot pitches forward by about FRONT_CASTER_GAP / caster setback rad.
+FRONT_CASTER_GAP = 0.003
+#: Caster mass [kg]; small so it barely moves the centre of mass.
+CASTER_MASS = 0.05
+#: Casters' centre distance ahead of and behind the axle, as a fraction of the footprint radius.
+CASTER_SETBACK = 0.75
+
+
+def _f(value: float) -> str:
+    """A number as URDF text: enough digits to round-trip the spec's values."""
+    text = f"{value:.9g}"
+    return "0" if text == "-0" else text
+
+
+def _vec(*values: float) -> str:
+    return " ".join(_f(v) for v in values)
+
+
+def _inertial(mass: float, xyz: tuple[float, float, float], diag: tuple[float, ...]) -> str:
+    ixx, iyy, izz = diag
+    return (
+        "    <inertial>\n"
+        f'      <origin xyz="{_vec(*xyz)}" rpy="0 0 0"/>\n'
+        f'      <mass value="{_f(mass)}"/>\n'
+        f'      <inertia ixx="{_f(ixx)}" ixy="0" ixz="0" iyy="{_f(iyy)}" iyz="0"'
+        f' izz="{_f(izz)}"/>\n'
+        "    </inertial>\n"
+    )
+
+
+def _shape(tag: str, geometry: str, xyz: tuple[float, float, float], rpy: str) -> str:
+    return (
+        f"    <{tag}>\n"
+        f'      <origin xyz="{_vec(*xyz)}" rpy="{rpy}"/>\n'
+        f"      <geometry>{geometry}</geometry>\n"
+        f"    </{tag}>\n"
+    )
+
+
+def _link(
+    name: str, inertial: str, geometry: str, xyz: tuple[float, float, float], rpy: str
+) -> str:
+    shapes = _shape("visual", geometry, xyz, rpy) + _shape("collision", geometry, xyz, rpy)
+    return f'  <link name="{name}">\n{inertial}{shapes}  </link>\n'
+
+
+def _joint(name: str, kind: str, child: str, xyz: tuple[float, float, float]) -> str:
+    axis = '    <axis xyz="0 1 0"/>\n' if kind == "continuous" else ""
+    return (
+        f'  <joint name="{name}" type="{kind}">\n'
+        '    <parent link="base_link"/>\n'
+        f'    <child link="{child}"/>\n'
+        f'    <origin xyz="{_vec(*xyz)}" rpy="0 0 0"/>\n'
+        f"{axis}"
+        "  </joint>\n"
+    )
+
+
+def body_centre_height(spec: RobotSpec) -> float:
+    """Height of the chassis cylinder's centre above the axle [m]."""
+    return GROUND_CLEARANCE + 0.5 * spec.body_height - spec.wheel_radius
+
+
+def caster_offset(spec: RobotSpec) -> tuple[float, float, float]:
+    """Rear caster's centre in the base link frame [m] (the front one mirrors it in x).
+
+    Its bottom touches the ground when the robot stands on flat ground.
+    """
+    return (-CASTER_SETBACK * spec.footprint_radius, 0.0, spec.caster_radius - spec.wheel_radius)
+
+
+def render_urdf(spec: RobotSpec) -> str:
+    """The robot's URDF text for ``spec`` (deterministic: same spec, same bytes).
+
+    Parameters
+    ----------
+    spec
+        Dimensions [m], masses [kg] (see :class:`iapf.robot.RobotSpec`).
+    """
+    r, w, m = spec.wheel_radius, spec.wheel_width, spec.wheel_mass
+    rb, hb, mb = spec.footprint_radius, spec.body_height, spec.body_mass
+    zb = body_centre_height(spec)
+    body_i = (mb * (3 * rb**2 + hb**2) / 12, mb * (3 * rb**2 + hb**2) / 12, mb * rb**2 / 2)
+    # Wheel inertia about its axle (y) is m r^2 / 2; about x and z that of a cylinder
+    # seen side-on.
+    wheel_side = m * (3 * r**2 + w**2) / 12
+    wheel_i = (wheel_side, m * r**2 / 2, wheel_side)
+    rc = spec.caster_radius
+    caster_i = (0.4 * CASTER_MASS * rc**2,) * 3
+    # A URDF cylinder's axis is z; rolling it by π/2 about x lays it along y.
+    lay = f"{_f(math.pi / 2)} 0 0"
+    body_geom = f'<cylinder radius="{_f(rb)}" length="{_f(hb)}"/>'
+    wheel_geom = f'<cylinder radius="{_f(r)}" length="{_f(w)}"/>'
+    caster_geom = f'<sphere radius="{_f(rc)}"/>'
+    origin = (0.0, 0.0, 0.0)
+    parts = [
+        '<?xml version="1.0"?>\n',
+        f"<!-- Generated by iapf.physics.urdf.render_urdf from sim_assets/{spec.name}.yaml;"
+        " do not edit by hand. -->\n",
+        f'<robot name="{spec.name}">\n',
+        _link(
+            "base_link",
+            _inertial(mb, (-COM_BEHIND_AXLE, 0.0, zb), body_i),
+            body_geom,
+            (0.0, 0.0, zb),
+            "0 0 0",
+        ),
+    ]
+    for side, sign in (("left", 1.0), ("right", -1.0)):
+        parts.append(_link(f"{side}_wheel", _inertial(m, origin, wheel_i), wheel_geom, origin, lay))
+        parts.append(
+            _joint(
+                f"{side}_wheel_joint",
+                "continuous",
+                f"{side}_wheel",
+                (0.0, sign * spec.track / 2, 0.0),
+            )
+        )
+    x, y, z = caster_offset(spec)
+    for name, sign in (("rear", 1.0), ("front", -1.0)):
+        caster = _inertial(CASTER_MASS, origin, caster_i)
+        parts.append(_link(f"{name}_caster", caster, caster_geom, origin, "0 0 0"))
+        lift = 0.0 if sign > 0 else FRONT_CASTER_GAP
+        joint = _joint(f"{name}_caster_joint", "fixed", f"{name}_caster", (sign * x, y, z + lift))
+        parts.append(joint)
+    parts.append("</robot>\n")
+    return "".join(parts)
+
+
+def committed_urdf_path(spec: RobotSpec) -> Path:
+    """Where the committed URDF of ``spec`` lives: ``sim_assets/<name>.urdf``."""
+    return sim_assets_dir() / f"{spec.name}.urdf"
+
+
+def write_urdf(spec: RobotSpec, path: Path | None = None) -> Path:
+    """Render ``spec`` and write it (default: the committed location); return the path."""
+    target = committed_urdf_path(spec) if path is None else Path(path)
+    target.write_text(render_urdf(spec), encoding="utf-8")
+    return target

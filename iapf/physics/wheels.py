@@ -1,0 +1,81 @@
+"""The wheel-speed mapper: unicycle (v, ω) to and from wheel speeds (pure math).
+
+For a differential drive with wheel radius ``r`` and track ``b`` (distance between
+the wheels' contact points), the unicycle of Eq. 10 maps to wheel angular speeds
+
+    ω_L = (v − ω b / 2) / r,        ω_R = (v + ω b / 2) / r,
+
+and back ``v = r (ω_R + ω_L) / 2``, ``ω = r (ω_R − ω_L) / b``. When either wheel
+would exceed the speed limit both are scaled by the same factor, so the ratio
+ω/v, i.e. the curvature of the path, is kept and only the speed along it drops.
+
+This module imports no simulator, so it is safe anywhere.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from iapf.robot import RobotSpec
+
+
+@dataclass(frozen=True, slots=True)
+class WheelSpeeds:
+    """Wheel angular speeds, positive driving forward.
+
+    Attributes
+    ----------
+    left, right
+        Angular speed of the left and right wheel [rad/s].
+    scale
+        Factor in (0, 1] applied to reach the speed limit (1 when none was needed).
+    """
+
+    left: float
+    right: float
+    scale: float = 1.0
+
+
+class WheelMapper:
+    """(v, ω) ↔ (ω_L, ω_R) for one robot spec.
+
+    Parameters
+    ----------
+    spec
+        Supplies ``wheel_radius`` [m], ``track`` [m] and ``max_wheel_speed`` [rad/s].
+    """
+
+    __slots__ = ("half_track", "max_speed", "radius", "track")
+
+    def __init__(self, spec: RobotSpec) -> None:
+        # Plain floats: the closed loop calls this once per control step.
+        self.radius = float(spec.wheel_radius)
+        self.track = float(spec.track)
+        self.half_track = 0.5 * self.track
+        self.max_speed = float(spec.max_wheel_speed)
+
+    def to_wheels(self, v: float, omega: float) -> WheelSpeeds:
+        """Wheel speeds [rad/s] for linear speed ``v`` [m/s] and turn rate ``omega`` [rad/s].
+
+        Saturates at ``max_wheel_speed`` by scaling both wheels alike, keeping the
+        curvature ω/v. Non-finite input gives non-finite output (the plant reports it).
+        """
+        left = (v - omega * self.half_track) / self.radius
+        right = (v + omega * self.half_track) / self.radius
+        peak = max(abs(left), abs(right))
+        if peak > self.max_speed:
+            scale = self.max_speed / peak
+            return WheelSpeeds(left * scale, right * scale, scale)
+        return WheelSpeeds(left, right)
+
+    def to_body(self, left: float, right: float) -> tuple[float, float]:
+        """``(v, ω)`` [m/s], [rad/s] from wheel speeds ``left``, ``right`` [rad/s]."""
+        return self.radius * 0.5 * (right + left), self.radius * (right - left) / self.track
+
+
+def turn_radius(v: float, omega: float) -> float:
+    """Radius of the arc driven at (v, ω) [m]; inf for a straight line, 0 for a spin."""
+    if omega == 0.0:
+        return math.inf
+    return abs(v / omega)

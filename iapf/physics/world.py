@@ -1,0 +1,206 @@
+"""Building the PyBullet world of a scenario: ground, cylinder obstacles, the robot.
+
+Every call passes ``physicsClientId`` so several clients could coexist; the package
+itself keeps one client per plant. Friction is set per link from
+:class:`iapf.config.PhysicsParams`; Bullet multiplies the two bodies' coefficients
+at a contact, so a wheel on the ground grips with ``wheel_friction *
+ground_friction`` (1.0 by default) and the casters with ``caster_friction *
+ground_friction`` (0 by default: ideal ball casters). The chassis and the obstacles
+keep PyBullet's default lateral friction (0.5); they only meet in a collision, which
+ends the run. Rolling and spinning friction stay at PyBullet's default, 0.
+
+Cylinders (chassis, wheels, obstacles) are Bullet's implicit cylinders, not the
+convex meshes PyBullet makes of URDF cylinders by default: polygonal wheels roll
+bumpily, and exact shapes make :func:`closest_clearance` agree with circle geometry.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import pybullet as p
+
+from iapf.scenario import Obstacle, Scenario
+
+#: Quaternion (x, y, z, w) of no rotation.
+IDENTITY = (0.0, 0.0, 0.0, 1.0)
+#: Obstacle colour in the GUI (RGBA).
+_OBSTACLE_RGBA = (0.8, 0.3, 0.2, 1.0)
+
+
+@dataclass(frozen=True, slots=True)
+class World:
+    """Body and joint ids of one built world, cached so the loop never looks them up.
+
+    Attributes
+    ----------
+    client
+        PyBullet physics client id.
+    robot, ground
+        Body ids.
+    obstacles
+        Body id of each scenario obstacle, in scenario order.
+    moving
+        ``(body id, obstacle)`` of each moving obstacle, moved every physics step.
+    wheels
+        Joint indices of the left and right wheel.
+    body_link
+        Link index of the chassis (``-1``, the base).
+    com_offset
+        Chassis centre of mass in the base link frame [m]; PyBullet reports the base
+        pose at the centre of mass, the robot's reference point is the axle midpoint.
+    half_height
+        Obstacle cylinders' half height [m] (their centre's z).
+    """
+
+    client: int
+    robot: int
+    ground: int
+    obstacles: tuple[int, ...]
+    moving: tuple[tuple[int, Obstacle], ...]
+    wheels: tuple[int, int]
+    body_link: int
+    com_offset: tuple[float, float, float]
+    half_height: float
+
+
+def configure(client: int, scenario: Scenario, physics_dt: float) -> None:
+    """Reset the client and set gravity, the fixed time step and determinism."""
+    p.resetSimulation(physicsClientId=client)
+    p.setGravity(0.0, 0.0, -scenario.physics.gravity, physicsClientId=client)
+    # numSubSteps=0: one stepSimulation is exactly one physics_dt. Deterministic
+    # overlapping pairs make the broadphase order, hence the trajectory, repeatable.
+    p.setPhysicsEngineParameter(
+        fixedTimeStep=physics_dt,
+        numSubSteps=0,
+        deterministicOverlappingPairs=1,
+        physicsClientId=client,
+    )
+
+
+def build_world(client: int, scenario: Scenario, urdf: Path, *, visual: bool = False) -> World:
+    """Create ground, obstacles and robot in an already configured client.
+
+    Parameters
+    ----------
+    client
+        PyBullet client id (see :func:`configure`).
+    scenario
+        Start pose, obstacles, friction and obstacle height.
+    urdf
+        The robot's URDF, rendered from ``scenario.robot``.
+    visual
+        Also create visual shapes for obstacles (for the GUI; DIRECT needs none).
+    """
+    phys = scenario.physics
+    plane = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=client)
+    ground = p.createMultiBody(0.0, plane, physicsClientId=client)
+    p.changeDynamics(ground, -1, lateralFriction=phys.ground_friction, physicsClientId=client)
+    half = 0.5 * phys.obstacle_height
+    ids = tuple(
+        _obstacle(client, o, phys.obstacle_height, visual=visual) for o in scenario.obstacles
+    )
+    moving = tuple((i, o) for i, o in zip(ids, scenario.obstacles, strict=True) if o.moving)
+    robot, wheels = _robot(client, scenario, urdf)
+    com = p.getDynamicsInfo(robot, -1, physicsClientId=client)[3]
+    return World(
+        client=client,
+        robot=robot,
+        ground=ground,
+        obstacles=ids,
+        moving=moving,
+        wheels=wheels,
+        body_link=-1,
+        com_offset=(float(com[0]), float(com[1]), float(com[2])),
+        half_height=half,
+    )
+
+
+def _obstacle(client: int, obs: Obstacle, height: float, *, visual: bool) -> int:
+    """A vertical cylinder of mass 0: static, or kinematic when moved by the plant."""
+    shape = p.createCollisionShape(
+        p.GEOM_CYLINDER, radius=obs.radius, height=height, physicsClientId=client
+    )
+    look = -1
+    if visual:
+        look = p.createVisualShape(
+            p.GEOM_CYLINDER,
+            radius=obs.radius,
+            length=height,
+            rgbaColor=_OBSTACLE_RGBA,
+            physicsClientId=client,
+        )
+    x, y = obs.centre
+    return int(
+        p.createMultiBody(
+            0.0, shape, look, basePosition=(x, y, 0.5 * height), physicsClientId=client
+        )
+    )
+
+
+def _robot(client: int, scenario: Scenario, urdf: Path) -> tuple[int, tuple[int, int]]:
+    """Load the robot at the start pose; set friction, motors and sleeping."""
+    spec, phys, start = scenario.robot, scenario.physics, scenario.start
+    yaw = (0.0, 0.0, math.sin(0.5 * start.theta), math.cos(0.5 * start.theta))
+    robot = p.loadURDF(
+        str(urdf),
+        basePosition=(start.x, start.y, spec.wheel_radius),
+        baseOrientation=yaw,
+        # Implicit cylinders: without the flag PyBullet turns URDF cylinders into
+        # convex meshes, and polygonal wheels roll bumpily.
+        flags=p.URDF_USE_INERTIA_FROM_FILE | p.URDF_USE_IMPLICIT_CYLINDER,
+        physicsClientId=client,
+    )
+    joints = {
+        p.getJointInfo(robot, j, physicsClientId=client)[1].decode(): j
+        for j in range(p.getNumJoints(robot, physicsClientId=client))
+    }
+    wheels = (joints["left_wheel_joint"], joints["right_wheel_joint"])
+    casters = [j for n, j in joints.items() if n.endswith("caster_joint")]
+    for link in wheels:
+        p.changeDynamics(robot, link, lateralFriction=phys.wheel_friction, physicsClientId=client)
+    for link in casters:
+        p.changeDynamics(robot, link, lateralFriction=phys.caster_friction, physicsClientId=client)
+    # No air drag and no sleeping: the unicycle has neither, and a sleeping body
+    # would make the step cost (and the benchmark) depend on the robot's history.
+    p.changeDynamics(
+        robot,
+        -1,
+        linearDamping=0.0,
+        angularDamping=0.0,
+        activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING,
+        physicsClientId=client,
+    )
+    p.setJointMotorControlArray(
+        robot,
+        list(wheels),
+        p.VELOCITY_CONTROL,
+        targetVelocities=[0.0, 0.0],
+        forces=[spec.wheel_motor_force] * 2,
+        physicsClientId=client,
+    )
+    return int(robot), (int(wheels[0]), int(wheels[1]))
+
+
+def closest_clearance(world: World, max_distance: float = 100.0) -> float:
+    """Smallest chassis-to-obstacle surface distance from ``getClosestPoints`` [m].
+
+    Negative means penetration. Only the chassis link counts: it is the robot's
+    footprint cylinder, so the value matches ``|q - c| - R - footprint_radius``
+    while the robot stands upright. ``inf`` without obstacles or when every
+    obstacle is farther than ``max_distance`` [m].
+    """
+    best = math.inf
+    for body in world.obstacles:
+        points = p.getClosestPoints(
+            world.robot,
+            body,
+            max_distance,
+            linkIndexA=world.body_link,
+            physicsClientId=world.client,
+        )
+        for point in points:
+            best = min(best, float(point[8]))
+    return best

@@ -1,0 +1,61 @@
+"""The paper's environments under physics: IAPF reaches, never collides, keeps to the ideal path.
+
+Also the bench figure ``physics_loop_vs_raw_step`` is computed (its target, ≥ 0.85, is
+checked by ``iapf bench``, not here: it depends on the machine's load).
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from iapf.compare import compare_runs
+from iapf.plant import KinematicPlant
+from iapf.scenario import resolve_scenario, scenario_from_mapping
+from iapf.simulate import Reason, simulate
+
+pytestmark = pytest.mark.physics
+BulletPlant = pytest.importorskip("iapf.physics.bullet_plant").BulletPlant
+
+#: Issue 3's target for IAPF under physics [m] (the aim is 0.05).
+FRECHET_LIMIT = 0.10
+
+
+@pytest.mark.parametrize("name", ["EN1", "EN2", "EN3", "EN4", "EN5", "EN6"])
+def test_iapf_under_physics_follows_the_ideal_path(name: str) -> None:
+    scenario = resolve_scenario(name)
+    ideal = simulate(scenario, "iapf", KinematicPlant())
+    with BulletPlant() as plant:
+        physics = simulate(scenario, "iapf", plant)
+    assert physics.reason is Reason.REACHED, physics.message
+    assert not physics.metrics.collided
+    diff = compare_runs(ideal, physics)
+    assert diff.frechet_m <= FRECHET_LIMIT, f"{name}: Fréchet {diff.frechet_m:.3f} m"
+
+
+def test_tapf_under_physics_runs_and_ends_cleanly() -> None:
+    # Whatever TAPF does in EN1 (a SAROG local minimum), the run ends with a reason.
+    scenario = resolve_scenario("EN1")
+    with BulletPlant() as plant:
+        result = simulate(scenario, "tapf", plant)
+    assert result.reason in set(Reason)
+    assert result.metrics.steps > 0
+
+
+def test_physics_loop_vs_raw_step_is_a_sane_ratio() -> None:
+    from iapf.physics.bench import measure_physics_loop
+
+    short = scenario_from_mapping(
+        {
+            "name": "bench",
+            "start": {"x": 0, "y": 0},
+            "goal": {"x": 2.0, "y": 0.0},
+            "obstacles": [{"centre": [1.0, 0.6], "radius": 0.2}],
+            "simulation": {"time_limit": 6.0},
+        }
+    )
+    bench = measure_physics_loop(short, "tapf", repeats=1)
+    per_step = round(short.simulation.dt / short.physics.physics_dt)
+    assert bench.physics_steps == per_step * bench.control_steps
+    assert 0.2 < bench.ratio < 1.5
+    assert bench.raw_steps_per_s > 0
+    assert bench.loop_steps_per_s > 0
