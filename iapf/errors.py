@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from pathlib import Path
 
 
@@ -12,12 +13,17 @@ class IapfError(Exception):
 class InputFileError(IapfError):
     """A scenario or spec file is unreadable or invalid.
 
+    The string form is one line, ``"<path>: <field>: <message>"`` (or
+    ``"<path>: <message>"`` when the whole file is at fault), which is what the CLI
+    prints before exiting with status 2.
+
     Parameters
     ----------
     path
         The offending file.
     field
-        Dotted location of the offending field (``""`` for the whole file).
+        Dotted location of the offending field, e.g. ``obstacles[1].radius``
+        (``""`` for the whole file).
     message
         What is wrong.
     """
@@ -25,6 +31,32 @@ class InputFileError(IapfError):
     def __init__(self, path: Path | str, field: str, message: str) -> None:
         self.path = Path(path)
         self.field = field
-        self.message = message
+        self.message = " ".join(message.split())  # one line, whatever the source said
         where = f"{self.path}: {field}: " if field else f"{self.path}: "
-        super().__init__(where + message)
+        super().__init__(where + self.message)
+
+    def __reduce__(self) -> tuple[type[InputFileError], tuple[Path, str, str]]:
+        # Keeps the three-argument constructor working across pickling (process pools).
+        return (type(self), (self.path, self.field, self.message))
+
+
+def format_field(loc: Iterable[str | int]) -> str:
+    """Dotted field name of a location: ``("obstacles", 1, "radius")`` -> ``obstacles[1].radius``.
+
+    Parameters
+    ----------
+    loc
+        Keys (str) and list indices (int), outermost first.
+
+    Returns
+    -------
+    str
+        The dotted name; ``""`` for the empty location (the whole document).
+    """
+    out = ""
+    for part in loc:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        else:
+            out += f".{part}" if out else str(part)
+    return out

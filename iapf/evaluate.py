@@ -154,8 +154,10 @@ def write_figures(
         ideal = runs.get((scenario, planner, "kinematic"))
         if plant == "bullet" and ideal is not None:
             path = fig_dir / f"overlay_{scenario}_{planner}.png"
-            sc = by_name.get(scenario)
-            written.append(compare_plots.overlay_figure(ideal, physics, path, scenario=sc))
+            overlay = compare_plots.overlay_figure(
+                ideal, physics, path, scenario=by_name.get(scenario)
+            )
+            written.append(overlay)
     return written
 
 

@@ -3,9 +3,9 @@
 The planner's field is the same code as the single-robot loop, evaluated with
 :data:`iapf.numerics.ARRAY` ops on arrays of shape (N,) (``Planner.force_array``).
 The polar law (Eq. 11-14) and the exact unicycle step (Eq. 10) are written here for
-a heading kept as a unit vector ``(cos θ, sin θ)``: the same mathematics with two trigonometric calls a step
-instead of seven, which is what bounds a batch's speed (NumPy's float64 ``sin`` is
-~30 times slower than a multiply). ``tests/test_montecarlo.py`` checks a batch
+a heading kept as a unit vector ``(cos θ, sin θ)``: the same mathematics with two
+trigonometric calls a step instead of seven (NumPy's float64 ``sin`` is ~30 times
+slower than a multiply). ``tests/test_montecarlo.py`` checks a batch
 against the single-robot loop.
 """
 

@@ -90,5 +90,8 @@ def wrap_angle(angle: Any) -> Any:
     eight times faster than NumPy's ``%`` for float64; both floor, so they agree.
     """
     if isinstance(angle, float | int):
-        return (angle + math.pi) % _TAU - math.pi
-    return angle - _TAU * np.floor((angle + math.pi) / _TAU)
+        wrapped = (angle + math.pi) % _TAU - math.pi
+        # Just below -pi, the sum rounds so that % gives tau - pi = +pi: fold it back.
+        return -math.pi if wrapped >= math.pi else wrapped
+    wrapped = angle - _TAU * np.floor((angle + math.pi) / _TAU)
+    return np.where(wrapped >= math.pi, -math.pi, wrapped)

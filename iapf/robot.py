@@ -7,8 +7,8 @@ from pathlib import Path
 from pydantic.dataclasses import dataclass
 
 from iapf.assets import sim_assets_dir
+from iapf.errors import InputFileError
 from iapf.params import STRICT, param
-from iapf.yamlio import load_yaml_mapping
 
 
 @dataclass(frozen=True, config=STRICT)
@@ -29,8 +29,23 @@ class RobotSpec:
 
 
 def load_robot_spec(name_or_path: str | Path = "diffbot") -> RobotSpec:
-    """Load a robot spec by name (``sim_assets/<name>.yaml``) or by file path."""
+    """Load a robot spec by bundled name (``sim_assets/<name>.yaml``) or by file path.
+
+    Validated strictly, like a scenario's ``robot`` section.
+
+    Raises
+    ------
+    InputFileError
+        Unknown name, or a spec file with a missing, unknown or invalid field.
+    """
+    # Imported here: iapf.scenario imports this module for RobotSpec.
+    from iapf.scenario import load_robot_file, robot_names
+
     path = Path(name_or_path)
-    if path.suffix not in {".yaml", ".yml"}:
-        path = sim_assets_dir() / f"{name_or_path}.yaml"
-    return RobotSpec(**load_yaml_mapping(path))
+    if path.suffix in {".yaml", ".yml"}:
+        return load_robot_file(path)
+    if str(name_or_path) not in robot_names():
+        raise InputFileError(
+            sim_assets_dir(), "", f"unknown robot {name_or_path!r}; bundled: {robot_names()}"
+        )
+    return load_robot_file(sim_assets_dir() / f"{name_or_path}.yaml")

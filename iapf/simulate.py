@@ -108,7 +108,8 @@ def _check(
         return Reason.REACHED, f"within {scenario.controller.goal_tolerance} m of the goal"
     if watch.update(rho, state.t):
         return Reason.STUCK, f"no progress toward the goal for {watch.window:g} s"
-    if state.t >= sim.time_limit - 1e-9:
+    if state.t + sim.dt > sim.time_limit + 1e-9:
+        # One more step would pass the limit: a run never goes past its time limit.
         return Reason.TIMEOUT, f"time limit {sim.time_limit:g} s reached"
     return None
 

@@ -20,7 +20,6 @@ from typing import Any
 from iapf.errors import IapfError
 from iapf.minima import CriticalPoint, scene_minima
 from iapf.planners import PLANNER_NAMES
-from iapf.plots import field_map
 from iapf.scenario import resolve_scenario
 
 
@@ -74,6 +73,8 @@ def _table(title: str, points: Sequence[CriticalPoint], prefix: str) -> list[str
 
 
 def _main(args: argparse.Namespace) -> int:
+    from iapf.plots import field_map  # matplotlib only when this command runs
+
     if not math.isfinite(args.time) or args.time < 0.0:
         raise IapfError(f"--time must be a finite time >= 0 s, got {args.time}")
     if not math.isfinite(args.resolution) or args.resolution <= 0.0:

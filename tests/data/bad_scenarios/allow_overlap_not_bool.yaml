@@ -1,0 +1,7 @@
+# allow_overlap is true or false.
+name: bad
+start: {x: 0.0, y: 5.0, theta: 0.0}
+goal: {x: 10.0, y: 5.0}
+allow_overlap: sometimes
+obstacles:
+  - {centre: [5, 5], radius: 0.5}

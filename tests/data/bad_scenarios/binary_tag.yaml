@@ -1,0 +1,5 @@
+# Only plain data: no binary blobs.
+name: bad
+start: {x: 0.0, y: 5.0, theta: 0.0}
+goal: {x: 10.0, y: 5.0}
+description: !!binary aGVsbG8=

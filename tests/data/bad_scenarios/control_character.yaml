@@ -1,0 +1,4 @@
+# A control character (BEL) in a value.
+name: bd
+start: {x: 0.0, y: 5.0}
+goal: {x: 10.0, y: 5.0}

@@ -1,0 +1,5 @@
+# Nesting far deeper than any scenario needs.
+name: bad
+start: {x: 0.0, y: 5.0, theta: 0.0}
+goal: {x: 10.0, y: 5.0}
+description: [[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]

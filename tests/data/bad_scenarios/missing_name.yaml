@@ -1,0 +1,3 @@
+# Every scenario has a name.
+start: {x: 0.0, y: 5.0}
+goal: {x: 10.0, y: 5.0}

@@ -1,0 +1,4 @@
+# A pose needs both coordinates.
+name: bad
+start: {x: 0.0}
+goal: {x: 10.0, y: 5.0}

@@ -1,0 +1,6 @@
+# YAML forbids tabs for indentation.
+name: bad
+start:
+	x: 0.0
+	y: 5.0
+goal: {x: 10.0, y: 5.0}

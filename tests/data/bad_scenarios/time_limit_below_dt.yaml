@@ -1,0 +1,7 @@
+# A run must have room for one control step.
+name: bad
+start: {x: 0.0, y: 5.0, theta: 0.0}
+goal: {x: 10.0, y: 5.0}
+obstacles:
+  - {centre: [5, 5], radius: 0.5}
+simulation: {dt: 0.1, time_limit: 0.05}

@@ -1,0 +1,2 @@
+# Just a string.
+EN1

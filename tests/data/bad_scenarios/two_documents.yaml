@@ -1,0 +1,8 @@
+# One scenario per file.
+name: bad
+start: {x: 0.0, y: 5.0, theta: 0.0}
+goal: {x: 10.0, y: 5.0}
+---
+name: bad
+start: {x: 0.0, y: 5.0, theta: 0.0}
+goal: {x: 10.0, y: 5.0}

@@ -1,0 +1,8 @@
+# Typo in simulation: time_limt for time_limit.
+name: bad
+start: {x: 0.0, y: 5.0, theta: 0.0}
+goal: {x: 10.0, y: 5.0}
+obstacles:
+  - {centre: [5, 5], radius: 0.5}
+simulation:
+  time_limt: 60

@@ -1,0 +1,119 @@
+"""The polar controller (Eq. 11-14): saturation, the goal tolerance, and its direction."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from iapf.control import ControllerParams, polar_law
+from iapf.numerics import ARRAY, SCALAR, wrap_angle
+
+coord = st.floats(-50.0, 50.0)
+heading = st.floats(-10.0, 10.0)
+force = st.floats(-1e6, 1e6)
+params = st.builds(
+    ControllerParams,
+    k_rho=st.floats(0.01, 100.0),
+    k_alpha=st.floats(0.01, 100.0),
+    v_max=st.floats(0.01, 5.0),
+    omega_max=st.floats(0.01, 10.0),
+    goal_tolerance=st.floats(0.01, 1.0),
+)
+
+
+@given(coord, coord, heading, force, force, coord, coord, params)
+def test_limits_respected(
+    x: float,
+    y: float,
+    theta: float,
+    fx: float,
+    fy: float,
+    gx: float,
+    gy: float,
+    p: ControllerParams,
+) -> None:
+    v, omega = polar_law(x, y, theta, fx, fy, (gx, gy), p)
+    assert abs(v) <= p.v_max
+    assert abs(omega) <= p.omega_max
+    assert math.isfinite(v)
+    assert math.isfinite(omega)
+
+
+@given(
+    heading,
+    force,
+    force,
+    st.floats(0.0, 1.0),
+    st.floats(-math.pi, math.pi),
+    coord,
+    coord,
+    params,
+)
+def test_zero_command_inside_goal_tolerance(
+    theta: float,
+    fx: float,
+    fy: float,
+    frac: float,
+    bearing: float,
+    gx: float,
+    gy: float,
+    p: ControllerParams,
+) -> None:
+    d = frac * p.goal_tolerance
+    x, y = gx + d * math.cos(bearing), gy + d * math.sin(bearing)
+    if math.hypot(gx - x, gy - y) > p.goal_tolerance:  # round-off at the very edge
+        return
+    assert polar_law(x, y, theta, fx, fy, (gx, gy), p) == (0.0, 0.0)
+
+
+@given(heading, st.floats(-math.pi, math.pi), st.floats(0.5, 10.0), params)
+def test_turns_toward_the_force_and_drives_along_it(
+    theta: float, bearing: float, magnitude: float, p: ControllerParams
+) -> None:
+    # Goal 20 m ahead of the robot; the force at angle `bearing` from the heading.
+    x, y = 0.0, 0.0
+    goal = (20.0 * math.cos(theta), 20.0 * math.sin(theta))
+    fx, fy = magnitude * math.cos(theta + bearing), magnitude * math.sin(theta + bearing)
+    alpha = float(wrap_angle(math.atan2(fy, fx) - theta))
+    v, omega = polar_law(x, y, theta, fx, fy, goal, p)
+    if abs(alpha) > 1e-9:
+        assert math.copysign(1.0, omega) == math.copysign(1.0, alpha)
+    assert omega == pytest.approx(max(-p.omega_max, min(p.omega_max, p.k_alpha * alpha)))
+    assert v * math.cos(alpha) >= 0.0  # forward when the force is ahead, back when behind
+    assert v == pytest.approx(max(-p.v_max, min(p.v_max, p.k_rho * 20.0 * math.cos(alpha))))
+
+
+@given(
+    st.lists(st.tuples(coord, coord, heading, force, force), min_size=1, max_size=40),
+    coord,
+    coord,
+    params,
+)
+def test_scalar_and_array_agree(
+    rows: list[tuple[float, float, float, float, float]],
+    gx: float,
+    gy: float,
+    p: ControllerParams,
+) -> None:
+    x, y, theta, fx, fy = np.array(rows).T
+    va, wa = polar_law(x, y, theta, fx, fy, (gx, gy), p, ARRAY)
+    for k, row in enumerate(rows):
+        vs, ws = polar_law(*row, (gx, gy), p, SCALAR)
+        # An ulp of α moves v by up to k_ρ ρ ulp(π).
+        rho = math.hypot(gx - row[0], gy - row[1])
+        assert vs == pytest.approx(float(va[k]), rel=1e-12, abs=1e-14 * (1.0 + p.k_rho * rho))
+        # ω's sign flips across the seam α = ±π; agree away from it.
+        alpha = float(wrap_angle(math.atan2(row[4], row[3]) - row[2]))
+        if abs(abs(alpha) - math.pi) > 1e-9:
+            assert ws == pytest.approx(float(wa[k]), rel=1e-12, abs=1e-12)
+
+
+def test_parameters_are_validated() -> None:
+    with pytest.raises(ValueError, match="greater than 0"):
+        ControllerParams(v_max=0.0)
+    with pytest.raises(ValueError, match="finite"):
+        ControllerParams(k_rho=math.nan)

@@ -1,0 +1,100 @@
+"""Parameter dataclasses: every field has a unit and a description; all are frozen and strict."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import re
+from typing import Any
+
+import pytest
+
+from iapf.config import PhysicsParams, SimulationParams
+from iapf.control import ControllerParams
+from iapf.params import unit_of
+from iapf.planners import IapfParams, TapfParams
+from iapf.robot import RobotSpec
+
+CLASSES: list[type[Any]] = [
+    TapfParams,
+    IapfParams,
+    ControllerParams,
+    SimulationParams,
+    PhysicsParams,
+    RobotSpec,
+]
+FIELDS = [(cls, f.name) for cls in CLASSES for f in dataclasses.fields(cls)]
+FIELD_IDS = [f"{cls.__name__}.{name}" for cls, name in FIELDS]
+#: A unit: "1" (dimensionless) or SI symbols joined by *, / and ^ powers.
+UNIT = re.compile(r"1|(1/)?[a-zA-Z]+(\^-?\d)?([*/][a-zA-Z]+(\^-?\d)?)*")
+
+
+@pytest.mark.parametrize(("cls", "name"), FIELDS, ids=FIELD_IDS)
+def test_every_field_has_a_unit_and_a_description(cls: type[Any], name: str) -> None:
+    unit = unit_of(cls, name)
+    assert unit is not None, f"{cls.__name__}.{name} has no unit"
+    assert UNIT.fullmatch(unit), f"{cls.__name__}.{name}: odd unit {unit!r}"
+    info = cls.__pydantic_fields__[name]
+    assert info.description
+    assert info.default is not dataclasses.MISSING
+
+
+def test_unit_of_reports_missing_units() -> None:
+    assert unit_of(TapfParams, "no_such_field") is None
+    assert unit_of(int, "real") is None
+
+
+@pytest.mark.parametrize(
+    ("cls", "name", "unit"),
+    [
+        (SimulationParams, "dt", "s"),
+        (SimulationParams, "stuck_progress", "m"),
+        (ControllerParams, "v_max", "m/s"),
+        (ControllerParams, "omega_max", "rad/s"),
+        (ControllerParams, "k_rho", "1/s"),
+        (ControllerParams, "goal_tolerance", "m"),
+        (TapfParams, "r", "m"),
+        (IapfParams, "r", "m"),
+        (IapfParams, "n", "1"),
+        (RobotSpec, "wheel_radius", "m"),
+        (RobotSpec, "track", "m"),
+        (RobotSpec, "max_wheel_speed", "rad/s"),
+        (PhysicsParams, "physics_dt", "s"),
+        (PhysicsParams, "gravity", "m/s^2"),
+    ],
+)
+def test_spot_check_units(cls: type[Any], name: str, unit: str) -> None:
+    assert unit_of(cls, name) == unit
+
+
+@pytest.mark.parametrize("cls", CLASSES, ids=lambda c: c.__name__)
+def test_frozen(cls: type[Any]) -> None:
+    instance = cls()
+    for f in dataclasses.fields(cls):
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            setattr(instance, f.name, getattr(instance, f.name))
+
+
+@pytest.mark.parametrize("cls", CLASSES, ids=lambda c: c.__name__)
+def test_strict_unknown_keys_and_defaults_round_trip(cls: type[Any]) -> None:
+    with pytest.raises(ValueError, match="no_such_field"):
+        cls(no_such_field=1.0)
+    default = cls()
+    assert cls(**dataclasses.asdict(default)) == default
+    hash(default)  # frozen dataclasses are hashable: usable as cache keys
+
+
+FLOAT_FIELDS = [(c, n) for c, n in FIELDS if c.__pydantic_fields__[n].annotation is float]
+
+
+def test_almost_every_field_is_a_float() -> None:
+    assert len(FLOAT_FIELDS) >= len(FIELDS) - 1  # RobotSpec.name is the one string
+
+
+@pytest.mark.parametrize(
+    ("cls", "name"), FLOAT_FIELDS, ids=[f"{c.__name__}.{n}" for c, n in FLOAT_FIELDS]
+)
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
+def test_non_finite_refused(cls: type[Any], name: str, bad: float) -> None:
+    with pytest.raises(ValueError, match=name):
+        cls(**{name: bad})
