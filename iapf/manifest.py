@@ -494,10 +494,18 @@ def _dist_version(name: str) -> str | None:
         return None
 
 
+def _is_file(text: str) -> bool:
+    """True if ``text`` names an existing file; content too long for a path is not one."""
+    try:
+        return Path(text).is_file()
+    except OSError:  # e.g. "File name too long"
+        return False
+
+
 def _scenario_record(name: str, source: str | Path | bytes) -> ScenarioRecord:
     if isinstance(source, bytes):
         return ScenarioRecord(hashlib.sha256(source).hexdigest(), None)
-    is_file = isinstance(source, Path) or ("\n" not in source and Path(source).is_file())
+    is_file = isinstance(source, Path) or ("\n" not in source and _is_file(source))
     if not is_file:
         return ScenarioRecord(hashlib.sha256(str(source).encode("utf-8")).hexdigest(), None)
     try:

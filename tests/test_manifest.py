@@ -276,3 +276,11 @@ def test_missing_or_broken_manifest(tmp_path: Path) -> None:
     (tmp_path / "manifest.json").write_text("[1, 2]", encoding="utf-8")
     with pytest.raises(ManifestError, match="JSON object"):
         read_manifest(tmp_path)
+
+
+def test_scenario_content_longer_than_a_path_is_hashed_as_content() -> None:
+    from iapf.manifest import _scenario_record
+
+    record = _scenario_record("long", "x" * 5000)  # no newline, too long for a file name
+    assert record.source is None
+    assert len(record.sha256) == 64

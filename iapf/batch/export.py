@@ -1,0 +1,65 @@
+"""Exports of a finished batch: ``runs.csv``, ``summary.csv`` and ``figures/``."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from concurrent.futures import Executor
+from dataclasses import dataclass
+from pathlib import Path
+
+from iapf.batch.figures import write_figures
+from iapf.batch.spec import RunSpec
+from iapf.batch.store import RunStore
+from iapf.batch.summary import (
+    GroupSummary,
+    fill_deviations,
+    summarize,
+    write_runs_csv,
+    write_summary_csv,
+)
+
+
+@dataclass(frozen=True)
+class Exported:
+    """What :func:`export_batch` wrote and computed.
+
+    Attributes
+    ----------
+    runs_csv, summary_csv
+        The two tables.
+    figures
+        Figure files.
+    summaries
+        The rows of ``summary.csv``.
+    deviations
+        Ideal-vs-physics pairs newly computed.
+    """
+
+    runs_csv: Path
+    summary_csv: Path
+    figures: tuple[Path, ...]
+    summaries: tuple[GroupSummary, ...]
+    deviations: int
+
+
+def export_batch(
+    store: RunStore,
+    specs: Sequence[RunSpec],
+    out: Path,
+    executor: Executor | None = None,
+    *,
+    figures: bool = True,
+) -> Exported:
+    """Fill in deviations, then write the tables (and figures) of the runs of ``specs``.
+
+    Only the batch's own runs are exported, even when the store holds others.
+    """
+    hashes = [s.run_hash for s in specs]
+    pairs = fill_deviations(store, hashes, executor)
+    rows = store.rows(hashes)
+    summaries = summarize(rows)
+    runs_csv, summary_csv = out / "runs.csv", out / "summary.csv"
+    write_runs_csv(runs_csv, rows)
+    write_summary_csv(summary_csv, summaries)
+    made = write_figures(rows, out / "figures") if figures else []
+    return Exported(runs_csv, summary_csv, tuple(made), tuple(summaries), pairs)

@@ -1,0 +1,169 @@
+"""Batch figures: success against obstacle count, sweep heatmaps, deviation CDF.
+
+Written with matplotlib's Agg backend (no display needed); every function returns
+the paths it wrote.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from iapf.batch.summary import group_by, swept_names, wilson_interval
+
+
+def _pyplot() -> Any:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _done(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    return [r for r in rows if r["status"] == "done"]
+
+
+def success_vs_obstacles(rows: Sequence[dict[str, Any]], path: Path) -> Path | None:
+    """Success rate (95% Wilson bars) against obstacle count, one line per planner × plant."""
+    done = _done(rows)
+    if not done:
+        return None
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    for (planner, plant), group in group_by(done, lambda r: (r["planner"], r["plant"])).items():
+        by_count = group_by(group, lambda r: r["n_obstacles"])
+        counts = sorted(by_count, key=int)
+        rate, low, high = [], [], []
+        for c in counts:
+            g = by_count[c]
+            k = sum(r["reached"] for r in g)
+            lo, hi = wilson_interval(k, len(g))
+            rate.append(k / len(g))
+            low.append(k / len(g) - lo)
+            high.append(hi - k / len(g))
+        ax.errorbar(
+            counts, rate, yerr=[low, high], marker="o", capsize=3, label=f"{planner} / {plant}"
+        )
+    ax.set_xlabel("obstacles in the scene")
+    ax.set_ylabel("success rate (95% Wilson interval)")
+    ax.set_ylim(-0.02, 1.02)
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120, metadata={"Software": None})
+    plt.close(fig)
+    return path
+
+
+def _grid(
+    group: Sequence[dict[str, Any]], a: str, b: str
+) -> tuple[list[float], list[float], Any, Any]:
+    xs = sorted({r["overrides"][a] for r in group})
+    ys = sorted({r["overrides"][b] for r in group})
+    success = np.full((len(ys), len(xs)), np.nan)
+    d_min = np.full((len(ys), len(xs)), np.nan)
+    for (x, y), cell in group_by(group, lambda r: (r["overrides"][a], r["overrides"][b])).items():
+        i, j = ys.index(y), xs.index(x)
+        success[i, j] = np.mean([r["reached"] for r in cell])
+        finite = [r["d_min_m"] for r in cell if math.isfinite(r["d_min_m"])]
+        d_min[i, j] = np.mean(finite) if finite else np.nan
+    return xs, ys, success, d_min
+
+
+def sweep_heatmaps(rows: Sequence[dict[str, Any]], folder: Path) -> list[Path]:
+    """For each pair of parameters swept over 2+ values: success and mean D_min [m] maps.
+
+    One figure per pair, ``heatmap_<a>_<b>.png``, with a column per planner × plant
+    (only groups where both parameters apply) and the two quantities in rows.
+    """
+    done = _done(rows)
+    names = [
+        n
+        for n in swept_names(done)
+        if len({r["overrides"][n] for r in done if n in r["overrides"]}) > 1
+    ]
+    written: list[Path] = []
+    for a, b in itertools.combinations(names, 2):
+        both = [r for r in done if a in r["overrides"] and b in r["overrides"]]
+        groups = group_by(both, lambda r: (r["planner"], r["plant"]))
+        if not groups:
+            continue
+        plt = _pyplot()
+        fig, axes = plt.subplots(2, len(groups), figsize=(4.2 * len(groups), 7.0), squeeze=False)
+        for col, ((planner, plant), group) in enumerate(groups.items()):
+            xs, ys, success, d_min = _grid(group, a, b)
+            for row, (data, label, cmap, vmax) in enumerate(
+                (
+                    (success, "success rate", "viridis", 1.0),
+                    (d_min, "mean D_min [m]", "magma", None),
+                )
+            ):
+                ax = axes[row][col]
+                image = ax.imshow(
+                    data, origin="lower", cmap=cmap, vmin=0.0, vmax=vmax, aspect="auto"
+                )
+                ax.set_xticks(range(len(xs)), [f"{x:g}" for x in xs])
+                ax.set_yticks(range(len(ys)), [f"{y:g}" for y in ys])
+                ax.set_xlabel(a)
+                ax.set_ylabel(b)
+                ax.set_title(f"{planner} / {plant}: {label}", fontsize=9)
+                for (i, j), value in np.ndenumerate(data):
+                    if np.isfinite(value):
+                        ax.text(
+                            j, i, f"{value:.2f}", ha="center", va="center", fontsize=7, color="w"
+                        )
+                fig.colorbar(image, ax=ax, shrink=0.8)
+        fig.tight_layout()
+        path = folder / f"heatmap_{a}_{b}.png"
+        fig.savefig(path, dpi=110, metadata={"Software": None})
+        plt.close(fig)
+        written.append(path)
+    return written
+
+
+def deviation_cdf(rows: Sequence[dict[str, Any]], path: Path) -> Path | None:
+    """Empirical CDF of the Fréchet distance [m] of physics runs to their ideal twins.
+
+    Log-scaled distance axis: most runs deviate by centimetres, a few by metres (the
+    physics run passed an obstacle on the other side), and both must stay visible.
+    """
+    done = [r for r in _done(rows) if math.isfinite(r["frechet_to_ideal_m"])]
+    if not done:
+        return None
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    for (planner, plant), group in group_by(done, lambda r: (r["planner"], r["plant"])).items():
+        values = np.sort([max(r["frechet_to_ideal_m"], 1e-4) for r in group])
+        share = np.arange(1, values.size + 1) / values.size
+        ax.step(values, share, where="post", label=f"{planner} / {plant} (n = {values.size})")
+    ax.set_xscale("log")
+    ax.set_xlabel("discrete Fréchet distance to the ideal path [m]")
+    ax.set_ylabel("share of runs at or below")
+    ax.set_ylim(0.0, 1.02)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120, metadata={"Software": None})
+    plt.close(fig)
+    return path
+
+
+def write_figures(rows: Sequence[dict[str, Any]], folder: Path) -> list[Path]:
+    """All batch figures into ``folder`` (created); returns the files written."""
+    folder.mkdir(parents=True, exist_ok=True)
+    out: list[Path] = []
+    for made in (
+        success_vs_obstacles(rows, folder / "success_vs_obstacles.png"),
+        deviation_cdf(rows, folder / "deviation_frechet_cdf.png"),
+    ):
+        if made is not None:
+            out.append(made)
+    out += sweep_heatmaps(rows, folder)
+    return out

@@ -1,0 +1,243 @@
+"""Run a batch of :class:`RunSpec` on an executor into a :class:`RunStore`, resumably.
+
+Runs already in the store are skipped (``done`` ones always, ``failed`` ones unless
+``retry_failed``). The rest are submitted through a bounded window (the factory's
+``window``: twice the workers of a process pool, four times a Dask cluster's
+threads), and each outcome is recorded as it arrives, so a batch killed at any point
+loses at most the runs in flight. A process pool gets one run per task; a Dask
+cluster gets a few (the factory's ``chunk``), since each task's trip through the
+scheduler costs milliseconds.
+
+A worker process that dies (segfault, abort, out of memory) breaks a process pool:
+every run in flight then fails with ``BrokenProcessPool`` and the dead run cannot be
+told from its innocent neighbours. The runner rebuilds the pool and reruns those
+suspects one at a time; a suspect that breaks the pool alone is recorded as
+``failed`` with the death as its error, and the others complete normally. Other
+executor errors (a Dask ``KilledWorker``, say) are recorded as the run's failure.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections import deque
+from collections.abc import Callable, Sequence
+from concurrent.futures import (
+    FIRST_COMPLETED,
+    Executor,
+    Future,
+    ProcessPoolExecutor,
+    wait,
+)
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass, field
+
+from iapf.batch.executors import ExecutorFactory
+from iapf.batch.spec import RunSpec, unique_specs
+from iapf.batch.store import RunStore
+from iapf.batch.worker import RunOutcome, describe_exception, execute_chunk, failed_outcome
+
+_LOG = logging.getLogger(__name__)
+
+#: Error text of a run whose worker process died.
+DIED: str = "worker process died while running this run"
+
+
+@dataclass(frozen=True)
+class BatchReport:
+    """What one call of :func:`run_batch` did.
+
+    Attributes
+    ----------
+    total
+        Distinct runs asked for.
+    skipped
+        Already in the store, not run again.
+    done, failed
+        Runs recorded by this call, by status.
+    died
+        Hashes of the runs whose worker process died (also counted in ``failed``).
+    pool_restarts
+        How many times the executor was rebuilt after a broken pool.
+    wall_time_s
+        Wall time of the call [s].
+    """
+
+    total: int
+    skipped: int
+    done: int
+    failed: int
+    died: tuple[str, ...] = field(default=())
+    pool_restarts: int = 0
+    wall_time_s: float = 0.0
+
+
+OnRecord = Callable[[RunSpec, RunOutcome], None]
+
+
+def _shutdown(executor: Executor) -> None:
+    """Shut ``executor`` down, dropping queued work where it supports that."""
+    if isinstance(executor, ProcessPoolExecutor):
+        executor.shutdown(wait=True, cancel_futures=True)
+    else:  # Dask's ClientExecutor has no cancel_futures
+        executor.shutdown(wait=True)
+
+
+class _Loop:
+    """Submission window, recording, and recovery from a broken pool.
+
+    A task is a chunk of runs (:func:`execute_chunk`); a process pool uses chunks of
+    one, so a dead worker is always pinned to one run.
+    """
+
+    def __init__(
+        self, factory: ExecutorFactory, store: RunStore, on_record: OnRecord | None, chunk: int
+    ) -> None:
+        self.factory = factory
+        self.store = store
+        self.on_record = on_record
+        self.chunk = chunk
+        self.executor: Executor = factory.new()
+        self.in_flight: dict[Future[list[RunOutcome]], tuple[RunSpec, ...]] = {}
+        self.suspects: deque[RunSpec] = deque()
+        self.done = self.failed = self.restarts = 0
+        self.died: list[str] = []
+
+    def record(self, spec: RunSpec, outcome: RunOutcome) -> None:
+        self.store.record(spec, outcome)
+        if outcome.status == "done":
+            self.done += 1
+        else:
+            self.failed += 1
+        if self.on_record is not None:
+            self.on_record(spec, outcome)
+
+    def submit(self, specs: tuple[RunSpec, ...]) -> bool:
+        try:
+            self.in_flight[self.executor.submit(execute_chunk, specs)] = specs
+        except BrokenProcessPool:
+            return False
+        return True
+
+    def runs_in_flight(self) -> int:
+        return sum(len(c) for c in self.in_flight.values())
+
+    def collect(self, futures: set[Future[list[RunOutcome]]]) -> list[RunSpec]:
+        """Record finished tasks; return the runs lost to a broken pool."""
+        lost: list[RunSpec] = []
+        for future in futures:
+            specs = self.in_flight.pop(future)
+            try:
+                outcomes = future.result()
+            except BrokenProcessPool:
+                lost += specs
+                continue
+            except Exception as exc:  # executor-level: KilledWorker, cancelled, pickling, ...
+                error = describe_exception(exc)
+                outcomes = [failed_outcome(spec, error) for spec in specs]
+            for spec, outcome in zip(specs, outcomes, strict=True):
+                self.record(spec, outcome)
+        return lost
+
+    def broken(self, lost: list[RunSpec]) -> None:
+        """The pool broke: settle what is in flight, rebuild it, then blame or suspect."""
+        if self.in_flight:
+            wait(self.in_flight)
+            lost += self.collect(set(self.in_flight))
+        _shutdown(self.executor)
+        self.executor = self.factory.new()
+        self.restarts += 1
+        if len(lost) == 1:  # the only run in flight: it killed its worker
+            self.died.append(lost[0].run_hash)
+            self.record(lost[0], failed_outcome(lost[0], f"{DIED} (BrokenProcessPool)"))
+        else:
+            self.suspects.extend(lost)
+        _LOG.warning("a worker process died; pool rebuilt, %d run(s) to rerun alone", len(lost))
+
+    def run(self, todo: deque[RunSpec]) -> None:
+        window = max(1, self.factory.window)
+        while todo or self.suspects or self.in_flight:
+            if self.suspects:  # isolate: one suspect at a time, nothing beside it
+                if not self.in_flight:
+                    spec = self.suspects.popleft()
+                    if not self.submit((spec,)):
+                        self.suspects.appendleft(spec)
+                        self.broken([])
+                        continue
+            else:
+                while todo and self.runs_in_flight() < window:
+                    chunk = tuple(todo.popleft() for _ in range(min(self.chunk, len(todo))))
+                    if not self.submit(chunk):
+                        todo.extendleft(reversed(chunk))
+                        self.broken([])
+                        break
+            if not self.in_flight:
+                continue
+            finished, _ = wait(self.in_flight, return_when=FIRST_COMPLETED)
+            lost = self.collect(finished)
+            if lost:
+                self.broken(lost)
+
+    def close(self) -> None:
+        _shutdown(self.executor)
+
+
+def chunk_size(factory: ExecutorFactory, runs: int) -> int:
+    """Runs per task: the factory's ``chunk``, smaller when the batch is too short to
+    give every worker a few tasks."""
+    return max(1, min(factory.chunk, runs // (2 * max(1, factory.parallelism))))
+
+
+def run_batch(
+    specs: Sequence[RunSpec],
+    store: RunStore,
+    factory: ExecutorFactory,
+    *,
+    retry_failed: bool = False,
+    on_record: OnRecord | None = None,
+    on_start: Callable[[int, int], None] | None = None,
+) -> BatchReport:
+    """Run every spec not yet in ``store`` and record each outcome as it arrives.
+
+    Parameters
+    ----------
+    specs
+        The batch; repeated hashes are run once.
+    store
+        Where outcomes go (and what is skipped).
+    factory
+        Makes the executor (see :mod:`iapf.batch.executors`).
+    retry_failed
+        Run again the runs recorded as ``failed``.
+    on_record
+        Called in this process after each run is stored (progress bars).
+    on_start
+        Called once with (runs to do, runs skipped) before the first submission.
+
+    Returns
+    -------
+    BatchReport
+    """
+    started = time.perf_counter()
+    batch = unique_specs(list(specs))
+    status = store.statuses()
+    skip = {"done", "failed"} if not retry_failed else {"done"}
+    todo = deque(s for s in batch if status.get(s.run_hash) not in skip)
+    skipped = len(batch) - len(todo)
+    _LOG.info("batch: %d runs, %d already stored, on %s", len(batch), skipped, factory.kind)
+    if on_start is not None:
+        on_start(len(todo), skipped)
+    loop = _Loop(factory, store, on_record, chunk_size(factory, len(todo)))
+    try:
+        loop.run(todo)
+    finally:
+        loop.close()
+    return BatchReport(
+        total=len(batch),
+        skipped=skipped,
+        done=loop.done,
+        failed=loop.failed,
+        died=tuple(loop.died),
+        pool_restarts=loop.restarts,
+        wall_time_s=time.perf_counter() - started,
+    )

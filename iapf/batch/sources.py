@@ -1,0 +1,111 @@
+"""Where a batch's runs come from: scenario folders, the random generator, sweeps.
+
+:func:`build_specs` is the one place a batch is described; the CLI, the benchmarks
+and the tests all call it, so the same arguments give the same runs (and hashes).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from iapf.batch.errors import BatchError, PlantUnavailableError
+from iapf.batch.scenes import SceneConfig, generate_scenes
+from iapf.batch.spec import RunSpec
+from iapf.batch.sweep import SweepAxis, expand
+from iapf.planners import PLANNER_NAMES
+from iapf.plants import PLANT_NAMES
+from iapf.scenario import Scenario, load_scenario
+
+SCENARIO_SUFFIXES = (".yaml", ".yml")
+
+
+@dataclass(frozen=True)
+class BatchPlan:
+    """What to run.
+
+    Attributes
+    ----------
+    scenario_dirs
+        Folders of scenario files (``*.yaml``, ``*.yml``), read in name order.
+    random
+        Number of random scenes (0 for none).
+    seed
+        Seed of the random scenes.
+    scene
+        Settings of the random scenes.
+    planners, plants
+        Names to cross with every scene.
+    sweep
+        Axes of the parameter grid.
+    """
+
+    scenario_dirs: tuple[Path, ...] = ()
+    random: int = 0
+    seed: int = 0
+    scene: SceneConfig = field(default_factory=SceneConfig)
+    planners: tuple[str, ...] = ("tapf", "iapf")
+    plants: tuple[str, ...] = ("kinematic", "bullet")
+    sweep: tuple[SweepAxis, ...] = ()
+
+    def __post_init__(self) -> None:
+        if not self.scenario_dirs and self.random <= 0:
+            raise BatchError("nothing to run: give --scenarios DIR and/or --random N")
+        if self.random < 0:
+            raise BatchError(f"--random must be >= 0, got {self.random}")
+        for name in self.planners:
+            if name not in PLANNER_NAMES:
+                raise BatchError(
+                    f"unknown planner {name!r}; choose from {', '.join(PLANNER_NAMES)}"
+                )
+        for name in self.plants:
+            if name not in PLANT_NAMES:
+                raise BatchError(f"unknown plant {name!r}; choose from {', '.join(PLANT_NAMES)}")
+        if not self.planners or not self.plants:
+            raise BatchError("give at least one planner and one plant")
+
+
+def scenarios_from_dir(folder: Path) -> list[Scenario]:
+    """Every scenario file in ``folder`` (not recursive), validated, in file-name order.
+
+    Raises
+    ------
+    BatchError
+        The folder is missing or holds no scenario file.
+    iapf.errors.InputFileError
+        A file is invalid (naming the file and the field).
+    """
+    if not folder.is_dir():
+        raise BatchError(f"--scenarios {folder}: not a folder")
+    files = sorted(p for p in folder.iterdir() if p.suffix in SCENARIO_SUFFIXES and p.is_file())
+    if not files:
+        raise BatchError(f"--scenarios {folder}: no *.yaml scenario files")
+    return [load_scenario(p) for p in files]
+
+
+def check_plants(plants: Sequence[str]) -> None:
+    """Refuse early a plant this installation cannot build (no client is created).
+
+    Raises
+    ------
+    PlantUnavailableError
+        ``bullet`` is asked for but :mod:`iapf.physics` has no ``BulletPlant``.
+    """
+    if "bullet" in plants:
+        try:
+            from iapf.physics import BulletPlant  # noqa: F401  (imports pybullet, no client)
+        except (ImportError, AttributeError) as exc:
+            raise PlantUnavailableError(
+                f"the bullet plant is not available here ({exc}); run with --plants kinematic"
+            ) from None
+
+
+def build_specs(plan: BatchPlan) -> list[RunSpec]:
+    """Every run of ``plan``: (folder scenes + random scenes) × planners × sweep × plants."""
+    scenes: list[tuple[Scenario, int]] = []
+    for folder in plan.scenario_dirs:
+        scenes += [(s, 0) for s in scenarios_from_dir(Path(folder))]
+    if plan.random:
+        scenes += [(s, plan.seed) for s in generate_scenes(plan.scene, plan.random, plan.seed)]
+    return expand(scenes, plan.planners, plan.plants, plan.sweep)

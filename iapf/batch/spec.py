@@ -1,0 +1,134 @@
+"""A run as data: (scenario, planner, parameter overrides, plant, seed), with a content hash.
+
+The hash is the sha256 of the canonical JSON (sorted keys, no spaces, NaN refused) of
+the whole description, the scenario's full validated content included, so two runs
+share a hash exactly when they are the same computation. The store keys its rows on
+it, which is what makes a batch resumable and every run present at most once.
+"""
+
+from __future__ import annotations
+
+import enum
+import hashlib
+import json
+from dataclasses import dataclass
+from functools import cached_property
+from typing import Any, Final
+
+from iapf.batch.errors import BatchError
+from iapf.planners import PLANNER_NAMES
+from iapf.plants import PLANT_NAMES
+from iapf.scenario import Scenario
+
+#: Bumped when the meaning of a description changes, so old stores are not reused silently.
+SPEC_VERSION: Final = 1
+
+
+class Fault(enum.StrEnum):
+    """A fault the worker injects instead of running (used by tests of crash handling).
+
+    ``RAISE`` raises an exception; ``ABORT`` calls ``os.abort()`` (SIGABRT);
+    ``SEGFAULT`` reads address 0 (SIGSEGV). The last two kill the worker process.
+    """
+
+    RAISE = "raise"
+    ABORT = "abort"
+    SEGFAULT = "segfault"
+
+
+def canonical_json(value: Any) -> str:
+    """JSON with sorted keys and no whitespace; NaN and inf are refused.
+
+    Floats are written with Python's shortest round-trip ``repr``, so the text (and
+    any hash of it) is stable across runs, processes and machines.
+    """
+    return json.dumps(value, sort_keys=True, separators=(",", ":"), allow_nan=False)
+
+
+def sha256_hex(text: str) -> str:
+    """Hex sha256 of UTF-8 ``text``."""
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """Everything one run depends on.
+
+    Attributes
+    ----------
+    scenario
+        The validated scenario, parameter overrides already applied.
+    planner
+        One of :data:`iapf.planners.PLANNER_NAMES`.
+    plant
+        One of :data:`iapf.plants.PLANT_NAMES`.
+    seed
+        Seed the scene was generated from (0 for scenes read from files); recorded
+        for provenance, and part of the hash.
+    overrides
+        The swept parameters applied to ``scenario``, as (name, value) pairs in
+        sweep order, e.g. ``(("xi", 2.0), ("r", 1.5))``; labels for summaries.
+    fault
+        Test-only fault injection (see :class:`Fault`); None for real runs.
+    """
+
+    scenario: Scenario
+    planner: str
+    plant: str
+    seed: int = 0
+    overrides: tuple[tuple[str, float], ...] = ()
+    fault: Fault | None = None
+
+    def __post_init__(self) -> None:
+        if self.planner not in PLANNER_NAMES:
+            raise BatchError(
+                f"unknown planner {self.planner!r}; choose from {', '.join(PLANNER_NAMES)}"
+            )
+        if self.plant not in PLANT_NAMES:
+            raise BatchError(f"unknown plant {self.plant!r}; choose from {', '.join(PLANT_NAMES)}")
+
+    def description(self, *, with_plant: bool = True) -> dict[str, Any]:
+        """The JSON-able description the hash is taken over."""
+        desc: dict[str, Any] = {
+            "version": SPEC_VERSION,
+            "scenario": self.scenario.model_dump(mode="json"),
+            "planner": self.planner,
+            "seed": self.seed,
+            "overrides": [[name, value] for name, value in self.overrides],
+            "fault": None if self.fault is None else str(self.fault),
+        }
+        if with_plant:
+            desc["plant"] = self.plant
+        return desc
+
+    @cached_property
+    def canonical(self) -> str:
+        """The canonical JSON of :meth:`description` (what the hash is taken over)."""
+        return canonical_json(self.description())
+
+    @cached_property
+    def run_hash(self) -> str:
+        """sha256 (hex) of :attr:`canonical`."""
+        return sha256_hex(self.canonical)
+
+    @cached_property
+    def pair_key(self) -> str:
+        """Hash of the description without the plant: equal for the ideal and physics twin."""
+        return sha256_hex(canonical_json(self.description(with_plant=False)))
+
+    @property
+    def label(self) -> str:
+        """Short human-readable name: ``scenario/planner/plant[/name=value...]``."""
+        extra = "".join(f"/{name}={value:g}" for name, value in self.overrides)
+        return f"{self.scenario.name}/{self.planner}/{self.plant}{extra}"
+
+
+def unique_specs(specs: list[RunSpec]) -> list[RunSpec]:
+    """``specs`` without repeated hashes, first occurrence kept, order preserved."""
+    seen: set[str] = set()
+    out: list[RunSpec] = []
+    for spec in specs:
+        if spec.run_hash not in seen:
+            seen.add(spec.run_hash)
+            out.append(spec)
+    return out

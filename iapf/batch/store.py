@@ -1,0 +1,287 @@
+"""The crash-safe, resumable run store: SQLite rows plus one compressed ``.npz`` per run.
+
+Layout of the store folder::
+
+    runs.sqlite                      one row per run, keyed by the run hash (WAL mode)
+    trajectories/ab/abcdef....npz    the run's samples (t, x, y, theta, v, omega, obstacles)
+    store.lock                       held (flock) by the one batch writing the store
+
+A run is recorded in two steps: its trajectory is written to a temporary file in the
+target folder and atomically renamed into place, then its row is inserted and
+committed. A process killed at any point leaves either no row (the run is redone on
+restart and its file overwritten) or a complete row with its file, so a restarted
+batch ends with every run exactly once. The hash is the primary key, so no run can be
+recorded twice. A ``done`` row whose file has gone missing (after a power loss, say)
+counts as not done and is redone.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import datetime as dt
+import fcntl
+import json
+import math
+import os
+import sqlite3
+import tempfile
+from collections.abc import Iterable
+from pathlib import Path
+from types import TracebackType
+from typing import Any, Final, Self
+
+import numpy as np
+from numpy.typing import NDArray
+
+from iapf.batch.errors import StoreError
+from iapf.batch.npz import decode_trajectory
+from iapf.batch.spec import RunSpec
+from iapf.batch.worker import RunOutcome
+
+DB_NAME: Final = "runs.sqlite"
+TRAJ_DIR: Final = "trajectories"
+LOCK_NAME: Final = "store.lock"
+SCHEMA_VERSION: Final = 1
+
+#: Metric columns, in the order of :class:`iapf.metrics.Metrics`.
+METRIC_COLUMNS: Final = (
+    "d_trav_m",
+    "e_rg_m",
+    "d_min_m",
+    "clearance_min_m",
+    "reached",
+    "collided",
+    "time_to_goal_s",
+    "steps",
+    "sim_time_s",
+)
+
+_SCHEMA: Final = f"""
+CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS runs (
+    run_hash TEXT PRIMARY KEY,
+    pair_key TEXT NOT NULL,
+    status TEXT NOT NULL CHECK (status IN ('done', 'failed')),
+    error TEXT NOT NULL DEFAULT '',
+    scenario TEXT NOT NULL,
+    planner TEXT NOT NULL,
+    plant TEXT NOT NULL,
+    seed INTEGER NOT NULL,
+    n_obstacles INTEGER NOT NULL,
+    n_moving INTEGER NOT NULL,
+    overrides TEXT NOT NULL,
+    reason TEXT NOT NULL DEFAULT '',
+    message TEXT NOT NULL DEFAULT '',
+    {", ".join(f"{c} REAL" for c in METRIC_COLUMNS)},
+    frechet_to_ideal_m REAL,
+    rms_to_ideal_m REAL,
+    wall_time_s REAL,
+    worker TEXT NOT NULL DEFAULT '',
+    trajectory TEXT,
+    finished_at TEXT NOT NULL,
+    spec TEXT NOT NULL
+);
+CREATE INDEX IF NOT EXISTS runs_pair ON runs (pair_key);
+"""
+
+
+def _float(value: Any) -> float:
+    return math.nan if value is None else float(value)
+
+
+class RunStore:
+    """Open (creating if needed) the store in ``root``.
+
+    Parameters
+    ----------
+    root
+        The store folder (the batch's ``--out``).
+    lock
+        Hold an exclusive lock so that one batch at a time writes the store; a
+        reader that only inspects rows can pass False.
+
+    Raises
+    ------
+    StoreError
+        Another batch holds the lock, or the database is unreadable or from another
+        schema version.
+    """
+
+    def __init__(self, root: Path | str, *, lock: bool = True) -> None:
+        self.root = Path(root)
+        self.root.mkdir(parents=True, exist_ok=True)
+        self._lock_fd: int | None = None
+        if lock:
+            self._lock_fd = os.open(self.root / LOCK_NAME, os.O_RDWR | os.O_CREAT, 0o644)
+            try:
+                fcntl.flock(self._lock_fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError:
+                os.close(self._lock_fd)
+                self._lock_fd = None
+                raise StoreError(f"{self.root}: another batch is writing this store") from None
+        try:
+            self._db = sqlite3.connect(self.root / DB_NAME, timeout=30.0)
+            self._db.row_factory = sqlite3.Row
+            self._db.execute("PRAGMA journal_mode=WAL")
+            self._db.execute("PRAGMA synchronous=NORMAL")
+            self._db.executescript(_SCHEMA)
+            self._check_version()
+        except sqlite3.DatabaseError as exc:
+            self.close()
+            raise StoreError(f"{self.root / DB_NAME}: cannot open the run store ({exc})") from None
+        if lock:
+            self._remove_temporaries()
+
+    def _check_version(self) -> None:
+        row = self._db.execute("SELECT value FROM meta WHERE key = 'schema'").fetchone()
+        if row is None:
+            with self._db:
+                self._db.execute(
+                    "INSERT INTO meta (key, value) VALUES ('schema', ?)", (str(SCHEMA_VERSION),)
+                )
+        elif row["value"] != str(SCHEMA_VERSION):
+            raise sqlite3.DatabaseError(f"schema version {row['value']}, expected {SCHEMA_VERSION}")
+
+    def _remove_temporaries(self) -> None:
+        for tmp in (self.root / TRAJ_DIR).glob("*/*.tmp"):
+            tmp.unlink(missing_ok=True)
+
+    def close(self) -> None:
+        """Close the database and release the lock."""
+        db = getattr(self, "_db", None)
+        if db is not None:
+            with contextlib.suppress(sqlite3.Error):  # fold the WAL back into the database
+                db.execute("PRAGMA wal_checkpoint(TRUNCATE)")
+            db.close()
+            self._db = None  # type: ignore[assignment]
+        if self._lock_fd is not None:
+            os.close(self._lock_fd)
+            self._lock_fd = None
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
+
+    def trajectory_path(self, run_hash: str) -> Path:
+        """Where the run's ``.npz`` lives."""
+        return self.root / TRAJ_DIR / run_hash[:2] / f"{run_hash}.npz"
+
+    def statuses(self) -> dict[str, str]:
+        """Every recorded run's status (``done``/``failed``), by hash.
+
+        A ``done`` run whose trajectory file is missing is left out (it will be redone).
+        """
+        out: dict[str, str] = {}
+        for row in self._db.execute("SELECT run_hash, status, trajectory FROM runs"):
+            path = row["trajectory"]
+            if row["status"] == "done" and not (path and (self.root / path).is_file()):
+                continue
+            out[row["run_hash"]] = row["status"]
+        return out
+
+    def record(self, spec: RunSpec, outcome: RunOutcome) -> None:
+        """Store one outcome: trajectory file first (atomic rename), then the row."""
+        rel: str | None = None
+        if outcome.npz is not None:
+            path = self.trajectory_path(spec.run_hash)
+            _write_atomic(path, outcome.npz)
+            rel = str(path.relative_to(self.root))
+        m = outcome.metrics
+        metrics = (
+            [None] * len(METRIC_COLUMNS) if m is None else [getattr(m, c) for c in METRIC_COLUMNS]
+        )
+        values = [
+            spec.run_hash,
+            spec.pair_key,
+            outcome.status,
+            outcome.error,
+            spec.scenario.name,
+            spec.planner,
+            spec.plant,
+            spec.seed,
+            len(spec.scenario.obstacles),
+            sum(o.moving for o in spec.scenario.obstacles),
+            json.dumps(dict(spec.overrides)),
+            outcome.reason,
+            outcome.message,
+            *[_sql_value(v) for v in metrics],
+            None,
+            None,
+            outcome.wall_time_s,
+            outcome.worker,
+            rel,
+            dt.datetime.now(dt.UTC).isoformat(timespec="seconds"),
+            spec.canonical,
+        ]
+        marks = ", ".join("?" * len(values))
+        with self._db:
+            self._db.execute(f"INSERT OR REPLACE INTO runs VALUES ({marks})", values)
+
+    def set_deviations(self, values: Iterable[tuple[str, float, float]]) -> None:
+        """Store (hash, Fréchet distance [m], time-aligned RMS [m]) to each run's ideal twin."""
+        with self._db:
+            self._db.executemany(
+                "UPDATE runs SET frechet_to_ideal_m = ?, rms_to_ideal_m = ? WHERE run_hash = ?",
+                [(f, r, h) for h, f, r in values],
+            )
+
+    def rows(self, hashes: Iterable[str] | None = None) -> list[dict[str, Any]]:
+        """Rows as dicts (all, or those of ``hashes``), sorted by scenario, planner, plant, hash.
+
+        Metric values come back as floats (NaN for missing), ``reached``/``collided`` as
+        bool, ``overrides`` as a dict.
+        """
+        rows = [self._decode(r) for r in self._db.execute("SELECT * FROM runs")]
+        if hashes is not None:
+            wanted = set(hashes)
+            rows = [r for r in rows if r["run_hash"] in wanted]
+        rows.sort(key=lambda r: (r["scenario"], r["planner"], r["plant"], r["run_hash"]))
+        return rows
+
+    @staticmethod
+    def _decode(row: sqlite3.Row) -> dict[str, Any]:
+        out = dict(row)
+        out["overrides"] = json.loads(out["overrides"])
+        for c in (*METRIC_COLUMNS, "frechet_to_ideal_m", "rms_to_ideal_m", "wall_time_s"):
+            out[c] = _float(out[c])
+        for c in ("reached", "collided"):
+            out[c] = bool(out[c]) if out["status"] == "done" else False
+        out["steps"] = 0 if math.isnan(out["steps"]) else int(out["steps"])
+        return out
+
+    def load_trajectory(self, run_hash: str) -> dict[str, NDArray[np.float64]]:
+        """The stored samples of a run (keys t, x, y, theta, v, omega, obstacles)."""
+        return decode_trajectory(self.trajectory_path(run_hash).read_bytes())
+
+    def count(self) -> int:
+        """Number of rows."""
+        return int(self._db.execute("SELECT COUNT(*) FROM runs").fetchone()[0])
+
+
+def _sql_value(value: Any) -> Any:
+    if isinstance(value, bool):
+        return int(value)
+    if isinstance(value, float) and math.isnan(value):
+        return None
+    return value
+
+
+def _write_atomic(path: Path, data: bytes) -> None:
+    """Write ``data`` to a temporary file beside ``path``, then rename it into place."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.stem, suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise

@@ -1,0 +1,137 @@
+"""The one run function every executor calls: it builds the plant inside the worker.
+
+:func:`execute` is a top-level function of picklable arguments, so a spawn-context
+process pool and a Dask cluster run exactly the same code. The plant (and with it the
+bullet plant's PyBullet client) is created inside the calling process and closed
+before returning, so a worker process holds at most one physics client at a time and
+none outlives its run.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import logging
+import os
+import socket
+import time
+import traceback
+from dataclasses import dataclass
+from typing import Literal
+
+from iapf.batch.npz import encode_trajectory
+from iapf.batch.spec import Fault, RunSpec
+from iapf.metrics import Metrics
+from iapf.plants import make_plant
+from iapf.simulate import simulate
+
+_LOG = logging.getLogger(__name__)
+
+Status = Literal["done", "failed"]
+
+
+@dataclass(frozen=True)
+class RunOutcome:
+    """What a worker sends back for one run.
+
+    Attributes
+    ----------
+    run_hash
+        The run's :attr:`RunSpec.run_hash`.
+    status
+        ``"done"`` (the simulation ended with a termination reason, any reason) or
+        ``"failed"`` (it raised, or its worker died).
+    error
+        Why it failed (exception type, message and the innermost traceback lines);
+        empty when done.
+    reason, message
+        The :class:`iapf.simulate.Reason` value and its message; empty when failed.
+    metrics
+        Metrics of the run; None when failed.
+    npz
+        The samples, encoded by :func:`iapf.batch.npz.encode_trajectory`; None when
+        failed.
+    wall_time_s
+        Wall time of the run inside the worker [s].
+    worker
+        ``host:pid`` of the process that ran it.
+    """
+
+    run_hash: str
+    status: Status
+    error: str = ""
+    reason: str = ""
+    message: str = ""
+    metrics: Metrics | None = None
+    npz: bytes | None = None
+    wall_time_s: float = 0.0
+    worker: str = ""
+
+
+def worker_id() -> str:
+    """``host:pid`` of this process."""
+    return f"{socket.gethostname()}:{os.getpid()}"
+
+
+def _inject(fault: Fault) -> None:
+    if fault is Fault.RAISE:
+        raise RuntimeError("injected fault: this run raises on purpose")
+    if fault is Fault.ABORT:
+        os.abort()
+    if fault is Fault.SEGFAULT:
+        ctypes.string_at(0)  # reads address 0: SIGSEGV
+
+
+def failed_outcome(spec: RunSpec, error: str, wall_time_s: float = 0.0) -> RunOutcome:
+    """A ``failed`` outcome for ``spec`` with ``error`` as its text."""
+    return RunOutcome(spec.run_hash, "failed", error=error, wall_time_s=wall_time_s)
+
+
+def describe_exception(exc: BaseException) -> str:
+    """``Type: message`` then the innermost traceback frames (at most ~1.5 kB of them)."""
+    tail = "".join(traceback.format_tb(exc.__traceback__)[-3:]).rstrip()
+    head = f"{type(exc).__name__}: {exc}"
+    return f"{head}\n{tail[-1500:]}" if tail else head
+
+
+def execute(spec: RunSpec) -> RunOutcome:
+    """Run one description to its end; never raises for a failure inside the run.
+
+    An exception during the run becomes a ``failed`` outcome carrying its text; a
+    process death (segfault, abort, out of memory) cannot be caught here and is
+    recorded by the batch runner instead.
+    """
+    started = time.perf_counter()
+    who = worker_id()
+    try:
+        if spec.fault is not None:
+            _inject(spec.fault)
+        plant = make_plant(spec.plant)
+        try:
+            result = simulate(spec.scenario, spec.planner, plant)
+        finally:
+            plant.close()
+    except Exception as exc:
+        _LOG.warning("run %s failed: %s", spec.label, exc)
+        elapsed = time.perf_counter() - started
+        return RunOutcome(
+            spec.run_hash,
+            "failed",
+            error=describe_exception(exc),
+            wall_time_s=elapsed,
+            worker=who,
+        )
+    return RunOutcome(
+        spec.run_hash,
+        "done",
+        reason=str(result.reason),
+        message=result.message,
+        metrics=result.metrics,
+        npz=encode_trajectory(result.trajectory),
+        wall_time_s=time.perf_counter() - started,
+        worker=who,
+    )
+
+
+def execute_chunk(specs: tuple[RunSpec, ...]) -> list[RunOutcome]:
+    """:func:`execute` on each of ``specs``, in order (one task, several runs)."""
+    return [execute(spec) for spec in specs]

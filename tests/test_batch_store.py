@@ -1,0 +1,135 @@
+"""The run store: resume and skip, the lock, missing files, failed runs, exports."""
+
+from __future__ import annotations
+
+import sqlite3
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from iapf.batch import Fault, RunOutcome, RunSpec, RunStore, SerialFactory, StoreError, run_batch
+from iapf.batch.bench import kinematic_batch
+from iapf.batch.export import export_batch
+from iapf.batch.npz import KEYS
+
+
+@pytest.fixture(scope="module")
+def specs() -> list[RunSpec]:
+    return kinematic_batch(6, seed=3, time_limit=4.0)
+
+
+def _run(specs: list[RunSpec], root: Path, retry_failed: bool = False) -> tuple[int, list[str]]:
+    ran: list[str] = []
+
+    def note(spec: RunSpec, outcome: RunOutcome) -> None:
+        ran.append(spec.run_hash)
+
+    with RunStore(root) as store:
+        report = run_batch(specs, store, SerialFactory(), on_record=note, retry_failed=retry_failed)
+    return report.skipped, ran
+
+
+def test_rerun_skips_done_runs(tmp_path: Path, specs: list[RunSpec]) -> None:
+    skipped, ran = _run(specs, tmp_path)
+    assert skipped == 0
+    assert sorted(ran) == sorted(s.run_hash for s in specs)
+    skipped, ran = _run(specs, tmp_path)
+    assert skipped == len(specs)
+    assert ran == []
+    # a larger batch runs only the new runs
+    more = kinematic_batch(8, seed=3, time_limit=4.0)
+    skipped, ran = _run(more, tmp_path)
+    assert skipped == 6
+    assert sorted(ran) == sorted(s.run_hash for s in more[6:])
+
+
+def test_rows_and_trajectories_are_stored(tmp_path: Path, specs: list[RunSpec]) -> None:
+    _run(specs, tmp_path)
+    with RunStore(tmp_path) as store:
+        rows = store.rows()
+        assert len(rows) == len(specs)
+        assert {r["status"] for r in rows} == {"done"}
+        for row in rows:
+            traj = store.load_trajectory(row["run_hash"])
+            assert set(traj) == set(KEYS)
+            assert traj["t"].shape == (row["steps"] + 1,)
+            assert traj["t"][-1] == pytest.approx(row["sim_time_s"])
+        assert store.count() == len(specs)
+    db = sqlite3.connect(tmp_path / "runs.sqlite")
+    assert db.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
+    assert not list(tmp_path.glob("trajectories/*/*.tmp"))
+
+
+def test_missing_trajectory_file_means_redo(tmp_path: Path, specs: list[RunSpec]) -> None:
+    _run(specs, tmp_path)
+    with RunStore(tmp_path) as store:
+        store.trajectory_path(specs[2].run_hash).unlink()
+    skipped, ran = _run(specs, tmp_path)
+    assert ran == [specs[2].run_hash]
+    assert skipped == len(specs) - 1
+    with RunStore(tmp_path) as store:
+        assert store.count() == len(specs)
+
+
+def test_one_writer_at_a_time(tmp_path: Path) -> None:
+    with RunStore(tmp_path), pytest.raises(StoreError, match="another batch"):
+        RunStore(tmp_path)
+    with RunStore(tmp_path), RunStore(tmp_path, lock=False) as reader:
+        assert reader.count() == 0
+
+
+def test_failed_runs_are_kept_and_retried_on_request(tmp_path: Path, specs: list[RunSpec]) -> None:
+    bad = RunSpec(specs[0].scenario, "iapf", "kinematic", fault=Fault.RAISE)
+    batch = [*specs[:2], bad]
+    _run(batch, tmp_path)
+    with RunStore(tmp_path) as store:
+        row = next(r for r in store.rows() if r["run_hash"] == bad.run_hash)
+    assert row["status"] == "failed"
+    assert row["error"].startswith("RuntimeError: injected fault")
+    assert "_inject" in row["error"]  # the traceback's innermost frames
+    skipped, ran = _run(batch, tmp_path)
+    assert ran == []
+    assert skipped == 3
+    skipped, ran = _run(batch, tmp_path, retry_failed=True)
+    assert ran == [bad.run_hash]
+    with RunStore(tmp_path) as store:
+        assert store.count() == 3
+
+
+def test_export_only_this_batch(tmp_path: Path, specs: list[RunSpec]) -> None:
+    _run(specs, tmp_path)
+    with RunStore(tmp_path) as store:
+        out = export_batch(store, specs[:4], tmp_path, figures=True)
+    lines = out.runs_csv.read_text().splitlines()
+    assert len(lines) == 5
+    assert {s.planner for s in out.summaries} == {"tapf", "iapf"}
+    assert (tmp_path / "figures" / "success_vs_obstacles.png").is_file()
+
+
+def test_identical_runs_write_identical_files(tmp_path: Path, specs: list[RunSpec]) -> None:
+    _run(specs[:2], tmp_path / "a")
+    _run(specs[:2], tmp_path / "b")
+    for spec in specs[:2]:
+        rel = Path("trajectories") / spec.run_hash[:2] / f"{spec.run_hash}.npz"
+        assert (tmp_path / "a" / rel).read_bytes() == (tmp_path / "b" / rel).read_bytes()
+        with np.load(tmp_path / "a" / rel) as data:
+            assert data["x"].dtype == np.float64
+
+
+class _ChunkedSerial(SerialFactory):
+    """Serial execution, three runs per task: exercises the runner's chunking."""
+
+    chunk = 3
+    window = 6
+
+
+def test_chunked_tasks_record_each_run_on_its_own(tmp_path: Path, specs: list[RunSpec]) -> None:
+    bad = RunSpec(specs[0].scenario, "tapf", "kinematic", seed=7, fault=Fault.RAISE)
+    batch = [*specs[:2], bad, *specs[2:]]
+    with RunStore(tmp_path) as store:
+        report = run_batch(batch, store, _ChunkedSerial())
+        rows = {r["run_hash"]: r for r in store.rows()}
+    assert (report.done, report.failed) == (len(specs), 1)
+    assert rows[bad.run_hash]["status"] == "failed"
+    assert all(rows[s.run_hash]["status"] == "done" for s in specs)
