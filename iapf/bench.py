@@ -6,9 +6,10 @@ the same process, so a busy machine skews both sides alike.
 
 from __future__ import annotations
 
-import os
 import time
 from collections.abc import Callable
+from concurrent.futures import Executor, ProcessPoolExecutor
+from multiprocessing import get_context
 
 import numpy as np
 
@@ -42,19 +43,29 @@ def batched_robot_steps_per_s(
     scenario: str = "EN3",
     seed: int = 0,
     repeats: int = 3,
-    threads: int | None = None,
+    processes: int = 1,
 ) -> float:
     """Robot-steps per second of IAPF on ``n`` perturbed copies of ``scenario``
-    stepped together (:func:`iapf.montecarlo.run_batch`), split over ``threads``
-    chunks (default: one per core, at most 2)."""
-    threads = threads or min(2, os.cpu_count() or 1)
+    stepped together (:func:`iapf.montecarlo.run_batch`).
+
+    With ``processes > 1`` the batch is split over that many worker processes of a
+    pool started (and warmed up) before the clock starts, as a Monte Carlo session
+    would keep one; the figure is the stepping throughput.
+    """
     sc = resolve_scenario(scenario)
     planner = make_planner("iapf", iapf=sc.planners.iapf)
     scenes = perturb(sc, n, np.random.default_rng(seed))
 
-    def once() -> float:
-        started = time.perf_counter()
-        run_batch(scenes, planner, sc, steps, threads)
-        return n * steps / (time.perf_counter() - started)
+    def measure(pool: Executor | None) -> float:
+        def once() -> float:
+            started = time.perf_counter()
+            run_batch(scenes, planner, sc, steps, pool, processes)
+            return n * steps / (time.perf_counter() - started)
 
-    return _best_of(repeats, once)
+        return _best_of(repeats, once)
+
+    if processes <= 1:
+        return measure(None)
+    with ProcessPoolExecutor(processes, mp_context=get_context("spawn")) as pool:
+        run_batch(scenes.chunk(0, processes), planner, sc, 1, pool, processes)  # warm-up
+        return measure(pool)

@@ -12,7 +12,7 @@ against the single-robot loop.
 from __future__ import annotations
 
 import itertools
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import Executor
 from dataclasses import dataclass
 
 import numpy as np
@@ -158,23 +158,26 @@ def run_batch(
     planner: TapfPlanner | IapfPlanner,
     scenario: Scenario,
     steps: int,
-    threads: int = 1,
+    executor: Executor | None = None,
+    chunks: int = 1,
 ) -> BatchOutcome:
     """Step every copy for ``steps`` control periods (``scenario.simulation.dt`` each).
 
     Robots inside the goal tolerance get a zero command, so they stay put while the
-    rest go on. ``threads > 1`` splits the batch into that many chunks run side by
-    side (NumPy releases the GIL inside its loops); robots are independent, so the
-    result is the same for any thread count.
+    rest go on. With an ``executor`` (a process pool, say) the batch is split into
+    ``chunks`` parts stepped side by side; robots are independent, so the result is
+    the same for any split. Threads do not help here: at a few thousand robots a
+    NumPy call is too short to amortize the hand-over of the GIL.
     """
     n = scenes.size
-    bounds = np.linspace(0, n, max(1, threads) + 1).astype(int)
-    chunks = [scenes.chunk(lo, hi) for lo, hi in itertools.pairwise(bounds)]
-    if len(chunks) == 1:
-        parts = [_run_chunk(chunks[0], planner, scenario, steps)]
+    parts_count = max(1, chunks) if executor is not None else 1
+    bounds = np.linspace(0, n, parts_count + 1).astype(int)
+    parts = [scenes.chunk(lo, hi) for lo, hi in itertools.pairwise(bounds)]
+    if executor is None:
+        results = [_run_chunk(parts[0], planner, scenario, steps)]
     else:
-        with ThreadPoolExecutor(max_workers=len(chunks)) as pool:
-            parts = list(pool.map(lambda ch: _run_chunk(ch, planner, scenario, steps), chunks))
-    pose = np.concatenate([p for p, _ in parts])
-    reached = np.concatenate([r for _, r in parts])
+        futures = [executor.submit(_run_chunk, part, planner, scenario, steps) for part in parts]
+        results = [f.result() for f in futures]
+    pose = np.concatenate([p for p, _ in results])
+    reached = np.concatenate([r for _, r in results])
     return BatchOutcome(pose, reached, steps)

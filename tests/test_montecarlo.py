@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import get_context
+
 import numpy as np
 import pytest
 
@@ -34,7 +37,7 @@ def test_batch_matches_single_robot_loop(env: str, planner: str) -> None:
     scenario = resolve_scenario(env)
     scenes = perturb(scenario, 6, np.random.default_rng(3), sigma=0.05)
     steps = 4000
-    batch = run_batch(scenes, make_planner(planner), scenario, steps, threads=2)
+    batch = run_batch(scenes, make_planner(planner), scenario, steps)
     for i in range(scenes.size):
         single = simulate(_copy(scenario, scenes, i), planner, KinematicPlant())
         if single.reason is Reason.REACHED and single.metrics.steps < steps:
@@ -46,13 +49,15 @@ def test_batch_matches_single_robot_loop(env: str, planner: str) -> None:
             assert single.reason in (Reason.STUCK, Reason.TIMEOUT, Reason.REACHED)
 
 
-def test_thread_count_does_not_change_results() -> None:
+def test_splitting_over_processes_does_not_change_results() -> None:
     scenario = resolve_scenario("EN3")
     scenes = perturb(scenario, 101, np.random.default_rng(5))
     planner = make_planner("iapf")
-    one = run_batch(scenes, planner, scenario, 300, threads=1)
-    three = run_batch(scenes, planner, scenario, 300, threads=3)
+    one = run_batch(scenes, planner, scenario, 300)
+    with ProcessPoolExecutor(2, mp_context=get_context("spawn")) as pool:
+        three = run_batch(scenes, planner, scenario, 300, pool, chunks=3)
     np.testing.assert_array_equal(one.pose, three.pose)
+    np.testing.assert_array_equal(one.reached, three.reached)
 
 
 def test_vector_heading_step_equals_angle_step() -> None:

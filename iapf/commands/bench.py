@@ -15,7 +15,11 @@ def _kinematic() -> float:
 
 
 def _batched() -> float:
-    return bench.batched_robot_steps_per_s()
+    return bench.batched_robot_steps_per_s(processes=2)
+
+
+def _batched_one() -> float:
+    return bench.batched_robot_steps_per_s(processes=1)
 
 
 def _physics() -> float:
@@ -34,6 +38,7 @@ def _pool() -> float:
 FIGURES: dict[str, Callable[[], float]] = {
     "kinematic_steps_per_s": _kinematic,
     "batched_robot_steps_per_s": _batched,
+    "batched_robot_steps_per_s_1_process": _batched_one,
     "physics_loop_vs_raw_step": _physics,
     "process_pool_speedup_2_workers": _pool,
 }
