@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 from pydantic.dataclasses import dataclass as pdataclass
 
@@ -22,9 +21,8 @@ class ControllerParams:
     goal_tolerance: float = param(0.1, "m", "The goal counts as reached within this distance", gt=0)
 
 
-@dataclass(frozen=True, slots=True)
-class Command:
-    """A velocity command for the unicycle.
+class Command(NamedTuple):
+    """A velocity command for the unicycle (an immutable record, made every step).
 
     Attributes
     ----------

@@ -12,8 +12,9 @@ written last by :func:`write_manifest`. It records
 - the platform;
 - the command (the arguments after ``iapf``), which :mod:`iapf.reproduce` runs again;
 - the sha256 of every scenario and of the parameters used, and the seeds;
-- the tolerance that a re-run is held to (:class:`Tolerance`), including the columns
-  and files that are volatile by nature (wall-clock timing) and so never compared;
+- the tolerance that a re-run is held to (:class:`~iapf.tolerance.Tolerance`),
+  including the columns and files that are volatile by nature (wall-clock timing) and
+  so never compared;
 - the sha256 and size of every result file under the folder.
 
 :func:`read_manifest` loads one back, validated, as a :class:`Manifest`.
@@ -24,20 +25,22 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import datetime
-import enum
 import hashlib
 import importlib.metadata
 import json
-import math
 import os
 import platform
 import subprocess
 from collections.abc import Iterable, Mapping, Sequence
-from pathlib import Path, PurePath
+from pathlib import Path
 from typing import Any, Final
 
 from iapf import __version__
-from iapf.errors import IapfError
+from iapf.jsonable import to_jsonable as to_jsonable
+from iapf.tolerance import DEFAULT_VOLATILE_COLUMNS as DEFAULT_VOLATILE_COLUMNS
+from iapf.tolerance import ColumnTolerance as ColumnTolerance
+from iapf.tolerance import ManifestError as ManifestError
+from iapf.tolerance import Tolerance as Tolerance
 
 #: File name of the manifest inside an output folder.
 MANIFEST_NAME: Final = "manifest.json"
@@ -53,133 +56,9 @@ RECORDED_PACKAGES: Final = (
     "dask",
     "distributed",
 )
-#: Columns that hold wall-clock timing: volatile unless a tolerance says otherwise.
-DEFAULT_VOLATILE_COLUMNS: Final = ("wall_time_s",)
 #: Environment variable naming the source commit where there is no checkout (Docker).
 GIT_COMMIT_ENV: Final = "IAPF_GIT_COMMIT"
 _CHUNK: Final = 1 << 20
-
-
-class ManifestError(IapfError):
-    """A manifest is missing, unreadable or malformed, or its inputs cannot be recorded."""
-
-
-@dataclasses.dataclass(frozen=True)
-class ColumnTolerance:
-    """How far a numeric CSV cell of a re-run may move: ``|a - b| <= abs + rel * max(|a|, |b|)``.
-
-    Parameters
-    ----------
-    abs
-        Absolute tolerance, in the column's unit.
-    rel
-        Relative tolerance [1].
-    """
-
-    abs: float = 0.0
-    rel: float = 0.0
-
-    def __post_init__(self) -> None:
-        for name in ("abs", "rel"):
-            value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
-                raise ManifestError(f"tolerance {name} must be a finite number >= 0, got {value!r}")
-
-    def allows(self, a: float, b: float) -> bool:
-        """Whether two finite or infinite values are within this tolerance of each other."""
-        if math.isnan(a) or math.isnan(b):
-            return math.isnan(a) and math.isnan(b)
-        if math.isinf(a) or math.isinf(b):
-            return a == b
-        return abs(a - b) <= self.abs + self.rel * max(abs(a), abs(b))
-
-
-@dataclasses.dataclass(frozen=True)
-class Tolerance:
-    """What a re-run is held to, per file kind.
-
-    CSV files are compared cell by cell: text cells must be equal, numeric cells within
-    ``default`` (or ``columns[name]`` for that column). Every other file is compared by
-    its sha256 (figures included).
-
-    Parameters
-    ----------
-    default
-        Tolerance of numeric CSV cells; exact (zero) unless stated.
-    columns
-        Per-column tolerance overriding ``default``.
-    volatile_columns
-        CSV columns that cannot repeat run to run (wall-clock timing): never compared,
-        and reported as ignored.
-    volatile_files
-        Glob patterns (relative POSIX paths, :meth:`pathlib.PurePath.match`) of files
-        that cannot repeat byte for byte: only their presence is checked.
-    """
-
-    default: ColumnTolerance = ColumnTolerance()
-    columns: Mapping[str, ColumnTolerance] = dataclasses.field(default_factory=dict)
-    volatile_columns: tuple[str, ...] = DEFAULT_VOLATILE_COLUMNS
-    volatile_files: tuple[str, ...] = ()
-
-    def for_column(self, name: str) -> ColumnTolerance:
-        """The tolerance of column ``name``."""
-        return self.columns.get(name, self.default)
-
-    def is_volatile_file(self, relpath: str) -> bool:
-        """Whether the result file at ``relpath`` is declared volatile."""
-        return any(PurePath(relpath).match(pattern) for pattern in self.volatile_files)
-
-    def to_json(self) -> dict[str, Any]:
-        """The manifest's ``tolerance`` section."""
-        return {
-            "default": dataclasses.asdict(self.default),
-            "columns": {k: dataclasses.asdict(v) for k, v in sorted(self.columns.items())},
-            "volatile_columns": list(self.volatile_columns),
-            "volatile_files": list(self.volatile_files),
-        }
-
-    @classmethod
-    def from_json(cls, data: Any) -> Tolerance:
-        """Parse a ``tolerance`` section (or the dict given to :func:`write_manifest`).
-
-        Accepted keys: ``default`` (or the shorthand ``abs``/``rel`` at the top),
-        ``columns``, ``volatile_columns``, ``volatile_files``; missing keys take the
-        defaults of :class:`Tolerance`.
-
-        Raises
-        ------
-        ManifestError
-            On an unknown key or a value of the wrong kind.
-        """
-        if not isinstance(data, Mapping):
-            raise ManifestError(f"tolerance must be a mapping, got {type(data).__name__}")
-        known = {"default", "abs", "rel", "columns", "volatile_columns", "volatile_files"}
-        unknown = sorted(set(data) - known)
-        if unknown:
-            raise ManifestError(f"tolerance: unknown key(s) {unknown}; known: {sorted(known)}")
-        if "default" in data and ("abs" in data or "rel" in data):
-            raise ManifestError("tolerance: give either 'default' or 'abs'/'rel', not both")
-        if "default" in data:
-            default = _column_tolerance(data["default"], "tolerance.default")
-        else:
-            default = _column_tolerance(
-                {k: data[k] for k in ("abs", "rel") if k in data}, "tolerance"
-            )
-        columns_raw = data.get("columns", {})
-        if not isinstance(columns_raw, Mapping):
-            raise ManifestError("tolerance.columns must be a mapping of column name to tolerance")
-        columns = {
-            str(name): _column_tolerance(value, f"tolerance.columns.{name}")
-            for name, value in columns_raw.items()
-        }
-        return cls(
-            default=default,
-            columns=columns,
-            volatile_columns=_str_tuple(
-                data.get("volatile_columns", DEFAULT_VOLATILE_COLUMNS), "volatile_columns"
-            ),
-            volatile_files=_str_tuple(data.get("volatile_files", ()), "volatile_files"),
-        )
 
 
 @dataclasses.dataclass(frozen=True)
@@ -259,8 +138,9 @@ def write_manifest(
     seeds
         Random seeds used (empty when nothing random ran).
     tolerance
-        What a re-run is held to (see :meth:`Tolerance.from_json`); ``None`` means
-        exact numbers with :data:`DEFAULT_VOLATILE_COLUMNS` ignored.
+        What a re-run is held to (see :meth:`~iapf.tolerance.Tolerance.from_json`);
+        ``None`` means exact numbers with
+        :data:`~iapf.tolerance.DEFAULT_VOLATILE_COLUMNS` ignored.
 
     Returns
     -------
@@ -374,54 +254,6 @@ def sha256_json(value: Any) -> str:
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
-def to_jsonable(value: Any, where: str = "value") -> Any:
-    """Turn parameters into plain JSON data, deterministically.
-
-    Dataclasses (pydantic ones included) and pydantic models become mappings, tuples and
-    lists lists, sets sorted lists, paths strings, enums their value, NumPy scalars and
-    arrays Python numbers and lists; non-finite floats become ``"nan"``, ``"inf"`` and
-    ``"-inf"`` so that the JSON stays standard.
-
-    Raises
-    ------
-    ManifestError
-        For a value with no such form (named by its dotted location ``where``).
-    """
-    if value is None or isinstance(value, bool | int | str):
-        return value
-    if isinstance(value, float):
-        if math.isfinite(value):
-            return value
-        return "nan" if math.isnan(value) else ("inf" if value > 0 else "-inf")
-    if isinstance(value, enum.Enum):
-        return to_jsonable(value.value, where)
-    if isinstance(value, PurePath):
-        return value.as_posix()
-    if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        fields = {f.name: getattr(value, f.name) for f in dataclasses.fields(value)}
-        return to_jsonable(fields, where)
-    model_dump = getattr(value, "model_dump", None)
-    if callable(model_dump) and not isinstance(value, type):
-        return to_jsonable(model_dump(), where)
-    if isinstance(value, Mapping):
-        out: dict[str, Any] = {}
-        for key, item in value.items():
-            if not isinstance(key, str | int | float | bool | enum.Enum):
-                raise ManifestError(f"{where}: key {key!r} is not a string or number")
-            name = str(key.value if isinstance(key, enum.Enum) else key)
-            out[name] = to_jsonable(item, f"{where}.{name}")
-        return out
-    if isinstance(value, set | frozenset):
-        items = [to_jsonable(v, f"{where}[]") for v in value]
-        return sorted(items, key=lambda v: json.dumps(v, sort_keys=True))
-    if isinstance(value, list | tuple):
-        return [to_jsonable(v, f"{where}[{i}]") for i, v in enumerate(value)]
-    tolist = getattr(value, "tolist", None)  # NumPy scalars and arrays
-    if callable(tolist) and type(value).__module__ == "numpy":
-        return to_jsonable(tolist(), where)
-    raise ManifestError(f"{where}: {type(value).__name__} has no JSON form for the manifest")
-
-
 def source_sha256() -> str:
     """The sha256 of the code that runs: the package's files and the robot assets.
 
@@ -521,29 +353,6 @@ def _seed(value: Any) -> int:
     if isinstance(value, bool) or not isinstance(value, int):
         raise ManifestError(f"seeds: {value!r} is not an integer")
     return value
-
-
-def _column_tolerance(value: Any, where: str) -> ColumnTolerance:
-    if not isinstance(value, Mapping):
-        raise ManifestError(f"{where} must be a mapping with 'abs' and/or 'rel'")
-    unknown = sorted(set(value) - {"abs", "rel"})
-    if unknown:
-        raise ManifestError(f"{where}: unknown key(s) {unknown}; known: ['abs', 'rel']")
-    for key in ("abs", "rel"):
-        if key in value and (
-            isinstance(value[key], bool) or not isinstance(value[key], int | float)
-        ):
-            raise ManifestError(f"{where}.{key} must be a number, got {value[key]!r}")
-    try:
-        return ColumnTolerance(abs=float(value.get("abs", 0.0)), rel=float(value.get("rel", 0.0)))
-    except ManifestError as exc:
-        raise ManifestError(f"{where}: {exc}") from exc
-
-
-def _str_tuple(value: Any, where: str) -> tuple[str, ...]:
-    if not isinstance(value, list | tuple) or not all(isinstance(v, str) for v in value):
-        raise ManifestError(f"tolerance.{where} must be a list of strings")
-    return tuple(value)
 
 
 def _field(data: Mapping[str, Any], key: str, kind: type | tuple[type, ...]) -> Any:

@@ -9,17 +9,18 @@ contract, so an ideal run and a physics run differ only in the plant.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 from iapf.control import Command
 from iapf.kinematics import unicycle_step
 from iapf.scenario import Scenario
 
 
-@dataclass(frozen=True, slots=True)
-class State:
-    """What a plant reports after a reset or a step.
+class State(NamedTuple):
+    """What a plant reports after a reset or a step (an immutable record).
+
+    A named tuple rather than a frozen dataclass: one is made every control step,
+    and a frozen dataclass's ``__init__`` costs three times as much.
 
     Attributes
     ----------
