@@ -25,7 +25,6 @@ NumPy arrays (field maps and batches, :meth:`Planner.evaluate`) with the same co
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, Literal, Protocol
@@ -241,7 +240,6 @@ class IapfPlanner(_PlannerBase):
 
 
 PLANNER_NAMES = ("tapf", "iapf", "iapf-literal")
-PlannerName = Literal["tapf", "iapf", "iapf-literal"]
 
 
 def make_planner(
@@ -255,8 +253,3 @@ def make_planner(
     if name == "iapf-literal":
         return IapfPlanner(iapf, "literal")
     raise ValueError(f"unknown planner {name!r}; choose one of {', '.join(PLANNER_NAMES)}")
-
-
-def heading(fx: float, fy: float) -> float:
-    """Desired heading δ = atan2(F_y, F_x) [rad] (Sec. 2.2; atan2, not the printed atan)."""
-    return math.atan2(fy, fx)
