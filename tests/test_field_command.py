@@ -9,17 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from scenes import TAPF_GNRON
 
 from iapf.cli import main
-
-TAPF_GNRON = {
-    "name": "GNRON-T",
-    "problem": "GNRON",
-    "start": {"x": 0.0, "y": 5.0},
-    "goal": {"x": 10.0, "y": 5.0},
-    "obstacles": [{"centre": [8.8, 5.0], "radius": 0.5}],
-    "planners": {"tapf": {"xi": 2.0, "eta": 20.0, "r": 2.0}},
-}
 
 
 def expected_gnron_x() -> float:

@@ -14,6 +14,7 @@ from matplotlib.contour import ContourSet
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle
 from matplotlib.quiver import Quiver
+from scenes import TAPF_GNRON
 
 from iapf import plots
 from iapf.minima import MinimaReport, scene_bounds, scene_minima
@@ -46,16 +47,7 @@ def gids(ax: Any, gid: str) -> list[Any]:
 
 
 def tapf_gnron() -> Scenario:
-    return scenario_from_mapping(
-        {
-            "name": "GNRON-T",
-            "problem": "GNRON",
-            "start": {"x": 0.0, "y": 5.0},
-            "goal": {"x": 10.0, "y": 5.0},
-            "obstacles": [{"centre": [8.8, 5.0], "radius": 0.5}],
-            "planners": {"tapf": {"xi": 2.0, "eta": 20.0, "r": 2.0}},
-        }
-    )
+    return scenario_from_mapping(TAPF_GNRON)
 
 
 def moving_pair() -> Scenario:

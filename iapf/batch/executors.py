@@ -21,10 +21,10 @@ import threading
 import time
 from collections.abc import Callable
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
-from types import TracebackType
-from typing import Any, Protocol, Self, TypeVar
+from typing import Any, Protocol, TypeVar
 
 from iapf.batch.errors import BatchError, SchedulerError
+from iapf.closing import Closing
 
 T = TypeVar("T")
 
@@ -62,20 +62,8 @@ class SerialExecutor(Executor):
         return future
 
 
-class _FactoryBase:
-    def close(self) -> None:
-        """Nothing to release."""
-
-    def __enter__(self) -> Self:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()
+class _FactoryBase(Closing):
+    """An executor factory usable in ``with``; most hold nothing to release."""
 
 
 class SerialFactory(_FactoryBase):

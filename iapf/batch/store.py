@@ -27,8 +27,7 @@ import sqlite3
 import tempfile
 from collections.abc import Iterable
 from pathlib import Path
-from types import TracebackType
-from typing import Any, Final, Self
+from typing import Any, Final
 
 import numpy as np
 from numpy.typing import NDArray
@@ -37,6 +36,7 @@ from iapf.batch.errors import StoreError
 from iapf.batch.npz import decode_trajectory
 from iapf.batch.spec import RunSpec
 from iapf.batch.worker import RunOutcome
+from iapf.closing import Closing
 
 DB_NAME: Final = "runs.sqlite"
 TRAJ_DIR: Final = "trajectories"
@@ -89,7 +89,7 @@ def _float(value: Any) -> float:
     return math.nan if value is None else float(value)
 
 
-class RunStore:
+class RunStore(Closing):
     """Open (creating if needed) the store in ``root``.
 
     Parameters
@@ -157,17 +157,6 @@ class RunStore:
         if self._lock_fd is not None:
             os.close(self._lock_fd)
             self._lock_fd = None
-
-    def __enter__(self) -> Self:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()
 
     def trajectory_path(self, run_hash: str) -> Path:
         """Where the run's ``.npz`` lives."""

@@ -17,10 +17,10 @@ import math
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
-from types import TracebackType
 
 import pybullet as p
 
+from iapf.closing import Closing
 from iapf.control import Command
 from iapf.errors import IapfError
 from iapf.physics.readback import Readback
@@ -82,7 +82,7 @@ class PlantDiagnostics:
     physics_steps: int
 
 
-class BulletPlant:
+class BulletPlant(Closing):
     """The robot in PyBullet, behind the :class:`iapf.plant.Plant` contract.
 
     Parameters
@@ -160,17 +160,6 @@ class BulletPlant:
         if self._urdf_dir is not None:
             self._urdf_dir.cleanup()
             self._urdf_dir = None
-
-    def __enter__(self) -> BulletPlant:
-        return self
-
-    def __exit__(
-        self,
-        kind: type[BaseException] | None,
-        value: BaseException | None,
-        trace: TracebackType | None,
-    ) -> None:
-        self.close()
 
     # -- extras beyond the contract -------------------------------------------------
 
