@@ -206,9 +206,9 @@ TABLE2_NOTES = {
         "EN6 row is inconsistent in itself (D_trav 1.6 m from a start 10 m away, E_rg 5.37 m)."
     ),
     "iapf": (
-        "The working variant departs from the print in the gating of ψ and in the virtual "
-        "obstacle's distance and radius (docs/interpretation.md). E_rg is the distance at the "
-        "step the goal tolerance of 0.1 m is first met."
+        "The working variant departs from the print in the gating of ψ, in the virtual "
+        "obstacle's distance and radius, and in its pair test (docs/interpretation.md). "
+        "E_rg is the distance at the step the goal tolerance of 0.1 m is first met."
     ),
     "iapf-literal": (
         "Eq. 4-8 exactly as printed: ψ is global and still pushes at the goal, and the virtual "

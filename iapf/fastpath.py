@@ -71,6 +71,7 @@ def iapf_force(
     """
     xi, eta, r, n = params.xi, params.eta, params.r, params.n
     psi_reach, virtual_reach = params.psi_reach, params.virtual_reach
+    pair_reach = params.pair_reach
     gdx = x - goal[0]
     gdy = y - goal[1]
     s_rg = ops.sqrt(gdx * gdx + gdy * gdy)
@@ -90,7 +91,7 @@ def iapf_force(
         for j in range(i + 1, count):
             bx, by = obstacles[j]
             gap = ops.sqrt((ax - bx) ** 2 + (ay - by) ** 2)
-            active = ops.where(gap <= 2.0 * r, 1.0, 0.0)
+            active = ops.where(gap <= 2.0 * r * pair_reach, 1.0, 0.0)
             if isinstance(active, float) and active == 0.0:
                 continue
             reach = 0.5 * gap * virtual_reach + r

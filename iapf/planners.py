@@ -3,9 +3,9 @@
 Three planners share one interface:
 
 - ``tapf``: Khatib's traditional APF (Eq. 1-3), the baseline.
-- ``iapf``: the improved APF, working variant. It departs from the print in two
-  places, each needed for the goal to be an equilibrium at all (see
-  ``docs/interpretation.md``):
+- ``iapf``: the improved APF, working variant. It departs from the print in three
+  places (see ``docs/interpretation.md``); the first two are needed for the goal to
+  be reached at all, the third for EN3/EN6 to survive small perturbations:
 
   1. ``psi`` (Eq. 5) is gated by a Gompertz switch of the obstacle (edge at
      ``psi_reach`` times the cone's radius, so the turn starts before the robot
@@ -16,6 +16,9 @@ Three planners share one interface:
      and an influence radius ``virtual_reach * D/2 + r`` (it stands for the pair
      and the gap between them), instead of ``||q_ao - q|| / (2r)`` gated at ``r``,
      whose cone outweighs the attraction over several metres.
+  3. A pair makes a virtual obstacle when ``D <= pair_reach * 2r`` (1.2), not only
+     ``D <= 2r``: the paper's SSOD pairs sit exactly at ``D = 2r``, and a few
+     centimetres more leave a gap the cones still close.
 
 - ``iapf-literal``: Eq. 4-8 exactly as printed, kept so reports show both.
 
@@ -64,6 +67,9 @@ class IapfParams:
     )
     virtual_reach: float = param(
         1.15, "1", "Working variant: virtual obstacle radius = virtual_reach·D/2 + r", gt=0
+    )
+    pair_reach: float = param(
+        1.2, "1", "Working variant: a pair makes a virtual obstacle when D <= pair_reach·2r", gt=0
     )
 
     @property
@@ -227,7 +233,8 @@ class IapfPlanner(_PlannerBase):
         """The artificial obstacle between two close obstacles (Eq. 6-7)."""
         r = self.params.r
         gap = ops.sqrt((a[0] - b[0]) ** 2 + (a[1] - b[1]) ** 2)
-        active = ops.where(gap <= 2.0 * r, 1.0, 0.0)
+        limit = 2.0 * r * (1.0 if self.variant == "literal" else self.params.pair_reach)
+        active = ops.where(gap <= limit, 1.0, 0.0)
         if isinstance(active, float) and active == 0.0:
             return Term(0.0, 0.0, 0.0)
         mid = (0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]))

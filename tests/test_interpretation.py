@@ -32,3 +32,27 @@ def test_unit_of_t_fast_reading_also_reaches() -> None:
         scenario = load_scenario(scenarios_dir() / "extra" / name)
         assert scenario.obstacles[0].velocity == (-0.1, 0.0)
         assert simulate(scenario, "iapf", KinematicPlant()).reason is Reason.REACHED
+
+
+def _en3_pair_apart(gap: float):
+    from iapf.scenario import Obstacle
+
+    scenario = resolve_scenario("EN3")
+    pair = (
+        Obstacle(centre=(5.0, 5.0 + gap / 2), radius=0.5),
+        Obstacle(centre=(5.0, 5.0 - gap / 2), radius=0.5),
+    )
+    return scenario.model_copy(update={"obstacles": pair})
+
+
+def test_pair_just_past_two_r_traps_without_pair_reach() -> None:
+    # Eq. 7 as printed makes the virtual obstacle only for D <= 2r: 3.08 m apart, the
+    # pair's own cones still close the gap, and nothing sends the robot round.
+    scenario = _en3_pair_apart(3.08)
+    strict = IapfPlanner(IapfParams(pair_reach=1.0))
+    assert simulate(scenario, strict, KinematicPlant()).reason is Reason.STUCK
+
+
+def test_pair_reach_keeps_the_virtual_obstacle_a_little_past_two_r() -> None:
+    scenario = _en3_pair_apart(3.08)
+    assert simulate(scenario, "iapf", KinematicPlant()).reason is Reason.REACHED
