@@ -1,7 +1,7 @@
-"""The ``iapf`` command line. Only this module and ``iapf/commands/`` print or exit.
+"""The ``iapf`` command line. Only this package prints or exits.
 
-Each module in :mod:`iapf.commands` adds one subcommand through ``register(subparsers)``
-and sets ``func(args) -> int`` on its parser.
+Each module of this package adds one subcommand through ``register(subparsers)`` and
+sets ``func(args) -> int`` on its parser; they are found automatically.
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ import pkgutil
 import sys
 from collections.abc import Sequence
 
-from iapf import __version__, commands
+from iapf import __version__
 from iapf.errors import IapfError
 
 
@@ -25,8 +25,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"iapf {__version__}")
     parser.add_argument("-v", "--verbose", action="store_true", help="log progress to stderr")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda m: m.name):
-        module = importlib.import_module(f"iapf.commands.{info.name}")
+    for info in sorted(pkgutil.iter_modules(__path__), key=lambda m: m.name):
+        module = importlib.import_module(f"{__name__}.{info.name}")
         module.register(sub)
     return parser
 
@@ -45,7 +45,3 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"iapf: error: {exc}", file=sys.stderr)
         return 2
     return status
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,1 +1,0 @@
-"""Subcommands of the ``iapf`` CLI, one module each, found automatically."""
