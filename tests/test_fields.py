@@ -273,7 +273,8 @@ def _gate_edges(
     for i, a in enumerate(obstacles):
         for b in obstacles[i + 1 :]:
             gap = math.dist(a, b)
-            if gap > 2.0 * r:
+            # The printed test is D <= 2r; the working variant widens it by pair_reach.
+            if gap > 2.0 * r * (1.0 if literal else params.pair_reach):
                 continue
             mid = ((a[0] + b[0]) / 2, (a[1] + b[1]) / 2)
             if literal:
@@ -300,6 +301,24 @@ def _far_radius(params: IapfParams, obstacles: Obstacles, literal: bool) -> floa
     return 8.0 + max((edge + scale * margin for _, _, edge, scale in edges), default=0.0)
 
 
+def _far_points(
+    params: IapfParams,
+    goal: tuple[float, float],
+    obstacles: Obstacles,
+    seed: int,
+    *,
+    literal: bool,
+) -> np.ndarray:
+    """Sample points plus a far ring, keeping only those beyond every gate's edge."""
+    rng = np.random.default_rng(seed)
+    reach = _far_radius(params, obstacles, literal=literal)
+    far = ring(rng, (5.0, 5.0), reach, reach + 20.0, 128)
+    pts = np.concatenate([sample_points(seed, goal, obstacles), far])
+    pts = pts[_far_from_gates(pts, params, obstacles, literal=literal)]
+    assert len(pts) >= len(far)
+    return pts
+
+
 @given(
     params=iapf_params,
     goal=point,
@@ -310,12 +329,7 @@ def test_iapf_repulsion_below_epsilon_far_away(
     params: IapfParams, goal: tuple[float, float], obstacles: Obstacles, seed: int
 ) -> None:
     planner = IapfPlanner(params, "working")
-    rng = np.random.default_rng(seed)
-    reach = _far_radius(params, obstacles, literal=False)
-    far = ring(rng, (5.0, 5.0), reach, reach + 20.0, 128)
-    pts = np.concatenate([sample_points(seed, goal, obstacles), far])
-    pts = pts[_far_from_gates(pts, params, obstacles, literal=False)]
-    assert len(pts) >= len(far)
+    pts = _far_points(params, goal, obstacles, seed, literal=False)
     full = planner.evaluate(pts, goal, obstacles).force
     attraction = planner.evaluate(pts, goal, []).force
     assert np.abs(full - attraction).max(initial=0.0) < IAPF_EPS
@@ -332,12 +346,7 @@ def test_iapf_literal_far_field_is_attraction_plus_ungated_psi(
 ) -> None:
     # As printed, psi (Eq. 5) is global: far from every gate only it remains.
     planner = IapfPlanner(params, "literal")
-    rng = np.random.default_rng(seed)
-    reach = _far_radius(params, obstacles, literal=True)
-    far = ring(rng, (5.0, 5.0), reach, reach + 20.0, 128)
-    pts = np.concatenate([sample_points(seed, goal, obstacles), far])
-    pts = pts[_far_from_gates(pts, params, obstacles, literal=True)]
-    assert len(pts) >= len(far)
+    pts = _far_points(params, goal, obstacles, seed, literal=True)
     full = planner.evaluate(pts, goal, obstacles).force
     expected = planner.evaluate(pts, goal, []).force
     centres = list(obstacles)
