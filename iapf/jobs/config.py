@@ -181,7 +181,28 @@ class EnvelopeConfig(BaseModel):
         return _known(value, tuple(AXES), "axis", at_least_one=False)
 
 
-JobConfig = RunConfig | EvaluateConfig | BatchConfig | StudyJobConfig | EnvelopeConfig
+class BarnConfig(_PlannersAndPlants):
+    """BARN worlds of a folder, every planner on every plant: ``iapf barn``.
+
+    The folder is an input (its files are hashed into the manifest through the
+    scenarios); ``worlds`` and ``sample``/``seed`` pick among the worlds it holds
+    (:func:`iapf.batch.barn.select_worlds`).
+    """
+
+    model_config = _CONFIG
+    kind: Literal["barn"] = "barn"
+    folder: str = Field(description="BARN folder (world_K.world, path_files/path_K.npy)")
+    worlds: str = Field("", description="world numbers, e.g. 0-299 or 0,2,10-20; empty: all")
+    sample: int = Field(0, ge=0, description="uniform sample of this many worlds; 0: all")
+    seed: int = Field(0, ge=0, description="seed of the sample")
+    robot: str = Field("diffbot", description="robot spec name or file")
+    planners: tuple[str, ...] = Field(("dwa", "iapf", "iapf-robust"), description="planner names")
+    plants: tuple[str, ...] = Field(DEFAULT_PLANTS, description="plant names")
+    figures: bool = Field(True, description="write the figure")
+    animate: int = Field(0, ge=0, le=20, description="animate this many worst worlds")
+
+
+JobConfig = RunConfig | EvaluateConfig | BatchConfig | StudyJobConfig | EnvelopeConfig | BarnConfig
 #: The configuration class of each job kind.
 JOB_KINDS: Final[Mapping[str, type[BaseModel]]] = {
     "run": RunConfig,
@@ -189,6 +210,7 @@ JOB_KINDS: Final[Mapping[str, type[BaseModel]]] = {
     "batch": BatchConfig,
     "study": StudyJobConfig,
     "envelope": EnvelopeConfig,
+    "barn": BarnConfig,
 }
 
 

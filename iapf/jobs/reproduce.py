@@ -35,6 +35,7 @@ from typing import TYPE_CHECKING, Final
 from iapf.core.errors import IapfError
 from iapf.core.hashing import sha256_json
 from iapf.jobs.config import (
+    BarnConfig,
     BatchConfig,
     EnvelopeConfig,
     EvaluateConfig,
@@ -145,7 +146,7 @@ def default_jobs(workers: int = 2) -> dict[str, JobRunner]:
     return {
         "run": run_job,
         "evaluate": evaluate_job,
-        **{kind: pooled_job for kind in ("batch", "study", "envelope")},
+        **{kind: pooled_job for kind in ("batch", "study", "envelope", "barn")},
     }
 
 
@@ -159,6 +160,10 @@ def _store_job(config: JobConfig, out: Path, factory: ExecutorFactory) -> object
         from iapf.jobs.study import study
 
         return study(config, out, factory)
+    if isinstance(config, BarnConfig):
+        from iapf.jobs.barn import barn
+
+        return barn(config, out, factory)
     assert isinstance(config, EnvelopeConfig)
     from iapf.jobs.envelope import envelope
 

@@ -1,0 +1,498 @@
+"""BARN on the batch engine: which worlds, their runs, and the challenge's tables.
+
+- :func:`parse_worlds` reads ``--worlds`` (``0-299``, ``0,2,10-20``) and
+  :func:`select_worlds` picks the worlds a folder holds among them, or a uniform
+  sample of ``--sample N`` of them, seeded (``numpy.random.default_rng(seed)``
+  choosing N without replacement, as the challenge samples its 50 test worlds);
+- :func:`load_barn_worlds` reads each world (:mod:`iapf.world.barn`) with its optimal
+  path length and its difficulty (the mean clearance along the optimal path);
+- :func:`barn_specs` is the batch's runs: world × planner × plant;
+- :func:`judge_rows` turns the store's rows into :class:`BarnRun` rows: the challenge's
+  outcome, time and score (:mod:`iapf.analysis.barn_score`) and, for each physics
+  run, the package's agreement verdict against its ideal twin
+  (:func:`iapf.analysis.agreement.judge_outcomes`, on the Fréchet distance the batch
+  engine stores);
+- :func:`summarize_barn` gives success, collision and timeout rates with 95% Wilson
+  intervals, mean time and mean score per planner × plant;
+- :func:`write_barn_tables` and :func:`write_barn_figure` write them.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import re
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass, fields
+from pathlib import Path
+from typing import Any, Final
+
+import numpy as np
+import yaml
+
+from iapf.analysis.agreement import judge_outcomes
+from iapf.analysis.barn_score import OUTCOMES, judge_barn_run
+from iapf.batch.errors import BatchError
+from iapf.batch.spec import RunSpec
+from iapf.batch.summary import IDEAL_PLANT, wilson_interval
+from iapf.sim.record import cell_text
+from iapf.world.barn import (
+    PathClearance,
+    barn_mapping,
+    load_path_cells,
+    load_world,
+    optimal_path_length,
+    path_clearance,
+    path_file,
+    world_file,
+    world_indices,
+)
+from iapf.world.scenario import Scenario, scenario_from_mapping
+
+#: The published baseline row, and how it was measured (the challenge's README).
+PUBLISHED_DWA: Final = {
+    "planner": "dwa (published)",
+    "measured": (
+        "move_base DWA, Gazebo, laser sensing, Jackal; 50 uniformly sampled worlds x 10 runs"
+    ),
+    "success_rate": 0.88,
+    "collision_rate": 0.048,
+    "timeout_rate": 0.072,
+    "mean_time_s": 33.5,
+    "mean_score": 0.1693,
+}
+#: Most worlds one selection may name (BARN has 300; the cap bounds a typo's cost).
+MAX_WORLD_INDEX: Final = 100_000
+_RANGE: Final = re.compile(r"(\d+)(?:-(\d+))?")
+
+
+@dataclass(frozen=True)
+class BarnWorldInfo:
+    """One world of a run: its scenario, optimal path length and difficulty."""
+
+    index: int
+    scenario: Scenario
+    optimal_length_m: float
+    clearance: PathClearance
+
+
+@dataclass(frozen=True)
+class BarnRun:
+    """One run as the challenge judges it, with the package's reason and verdict.
+
+    ``agrees`` and ``agreement`` are the verdict against the ideal twin of a physics
+    run (``agrees`` is None for an ideal run, or a physics run without its twin).
+    """
+
+    world: int
+    planner: str
+    plant: str
+    outcome: str
+    reason: str
+    success: bool
+    time_s: float
+    score: float
+    optimal_length_m: float
+    clearance_mean_m: float
+    frechet_to_ideal_m: float
+    agrees: bool | None
+    agreement: str
+    run_hash: str
+
+
+@dataclass(frozen=True)
+class BarnSummary:
+    """One planner × plant over the worlds run (rates over finished runs).
+
+    ``mean_time_s`` is over the successful runs; ``mean_score`` over all (a failure
+    scores 0); ``agree_rate`` over the physics runs judged against an ideal twin.
+    """
+
+    planner: str
+    plant: str
+    runs: int
+    failed: int
+    success_rate: float
+    success_ci95_low: float
+    success_ci95_high: float
+    collision_rate: float
+    collision_ci95_low: float
+    collision_ci95_high: float
+    timeout_rate: float
+    timeout_ci95_low: float
+    timeout_ci95_high: float
+    fault_rate: float
+    mean_time_s: float
+    mean_score: float
+    judged_pairs: int
+    agree_rate: float
+
+
+def parse_worlds(text: str) -> tuple[int, ...]:
+    """``"0-299"`` or ``"0,2,10-20"`` -> the world numbers, ascending, without repeats.
+
+    Raises
+    ------
+    BatchError
+        An item that is not ``N`` or ``A-B`` with ``A <= B``, or a number past
+        :data:`MAX_WORLD_INDEX`.
+    """
+    found: set[int] = set()
+    for item in text.split(","):
+        match = _RANGE.fullmatch(item.strip())
+        if match is None:
+            raise BatchError(f"--worlds {text!r}: {item.strip()!r} is not N or A-B")
+        low = int(match.group(1))
+        high = int(match.group(2)) if match.group(2) is not None else low
+        if low > high or high > MAX_WORLD_INDEX:
+            raise BatchError(
+                f"--worlds {text!r}: {item.strip()!r} is not a range A-B with A <= B "
+                f"<= {MAX_WORLD_INDEX}"
+            )
+        found.update(range(low, high + 1))
+    return tuple(sorted(found))
+
+
+def select_worlds(
+    available: Sequence[int], worlds: str = "", sample: int = 0, seed: int = 0
+) -> list[int]:
+    """The worlds to run: those of ``available`` named by ``worlds`` (all when empty),
+    then, if ``sample`` > 0, ``sample`` of them drawn uniformly without replacement
+    with ``numpy.random.default_rng(seed)``, ascending.
+
+    Raises
+    ------
+    BatchError
+        No available world is named, or a sample larger than the worlds to draw from.
+    """
+    named = set(parse_worlds(worlds)) if worlds else None
+    pool = [k for k in sorted(available) if named is None or k in named]
+    if not pool:
+        raise BatchError(f"--worlds {worlds}: none of these worlds is in the folder")
+    if sample < 0:
+        raise BatchError(f"--sample must be >= 0, got {sample}")
+    if sample == 0:
+        return pool
+    if sample > len(pool):
+        raise BatchError(f"--sample {sample}: only {len(pool)} worlds to draw from")
+    chosen = np.random.default_rng(seed).choice(pool, size=sample, replace=False)
+    return sorted(int(k) for k in chosen)
+
+
+def load_barn_worlds(folder: Path, indices: Sequence[int], robot: str) -> list[BarnWorldInfo]:
+    """Each world of ``indices``: its validated scenario for ``robot``, L and clearance.
+
+    Raises
+    ------
+    iapf.core.errors.InputFileError
+        A world or path file is missing, unreadable or invalid (naming the file).
+    """
+    out = []
+    for k in indices:
+        world = load_world(world_file(folder, k))
+        cells = load_path_cells(path_file(folder, k))
+        scenario = scenario_from_mapping(barn_mapping(world, k, robot), world_file(folder, k))
+        out.append(
+            BarnWorldInfo(k, scenario, optimal_path_length(cells), path_clearance(world, cells))
+        )
+    return out
+
+
+def available_worlds(folder: Path) -> list[int]:
+    """The world numbers of ``folder`` (:func:`iapf.world.barn.world_indices`)."""
+    return world_indices(folder)
+
+
+def export_scenarios(worlds: Sequence[BarnWorldInfo], out: Path) -> list[Path]:
+    """Write each world's scenario as ``out/barn_K.yaml``, a file ``iapf run`` accepts.
+
+    The files hold the validated scenario in full (every parameter at its value),
+    with the robot by its name.
+    """
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    for info in worlds:
+        data = info.scenario.model_dump(mode="json")
+        data["robot"] = info.scenario.robot.name
+        path = out / f"barn_{info.index}.yaml"
+        header = f"# {info.scenario.description}\n"
+        path.write_text(header + yaml.safe_dump(data, sort_keys=False), encoding="utf-8")
+        written.append(path)
+    return written
+
+
+def barn_specs(
+    worlds: Sequence[BarnWorldInfo], planners: Sequence[str], plants: Sequence[str]
+) -> list[RunSpec]:
+    """Every run: world × planner × plant (the physics runs' ideal twins share a key)."""
+    return [
+        RunSpec(w.scenario, planner, plant)
+        for w in worlds
+        for planner in planners
+        for plant in plants
+    ]
+
+
+def judge_rows(rows: Sequence[dict[str, Any]], worlds: Sequence[BarnWorldInfo]) -> list[BarnRun]:
+    """The store's finished rows of a BARN batch, judged (module docstring)."""
+    by_name = {w.scenario.name: w for w in worlds}
+    done = [r for r in rows if r["status"] == "done" and r["scenario"] in by_name]
+    ideal = {r["pair_key"]: r for r in done if r["plant"] == IDEAL_PLANT}
+    out = []
+    for r in done:
+        info = by_name[r["scenario"]]
+        judged = judge_barn_run(
+            r["reason"],
+            final_distance_m=r["e_rg_m"],
+            collided=r["collided"],
+            time_to_goal_s=r["time_to_goal_s"],
+            end_time_s=r["sim_time_s"],
+            optimal_length_m=info.optimal_length_m,
+        )
+        twin = ideal.get(r["pair_key"]) if r["plant"] != IDEAL_PLANT else None
+        agrees: bool | None = None
+        why = ""
+        if twin is not None and math.isfinite(r["frechet_to_ideal_m"]):
+            verdict = judge_outcomes(
+                (twin["plant"], twin["reason"]), (r["plant"], r["reason"]), r["frechet_to_ideal_m"]
+            )
+            agrees, why = verdict.agrees, verdict.reason
+        out.append(
+            BarnRun(
+                world=info.index,
+                planner=r["planner"],
+                plant=r["plant"],
+                outcome=judged.outcome,
+                reason=judged.reason,
+                success=judged.success,
+                time_s=judged.time_s,
+                score=judged.score,
+                optimal_length_m=info.optimal_length_m,
+                clearance_mean_m=info.clearance.mean,
+                frechet_to_ideal_m=r["frechet_to_ideal_m"],
+                agrees=agrees,
+                agreement=why,
+                run_hash=r["run_hash"],
+            )
+        )
+    out.sort(key=lambda b: (b.world, b.planner, b.plant))
+    return out
+
+
+def _groups(runs: Sequence[BarnRun]) -> dict[tuple[str, str], list[BarnRun]]:
+    """Runs by (planner, plant), in sorted order."""
+    out: dict[tuple[str, str], list[BarnRun]] = {}
+    for b in runs:
+        out.setdefault((b.planner, b.plant), []).append(b)
+    return dict(sorted(out.items()))
+
+
+def _rate(k: int, n: int) -> tuple[float, float, float]:
+    low, high = wilson_interval(k, n)
+    return (k / n if n else math.nan), low, high
+
+
+def summarize_barn(runs: Sequence[BarnRun], failed: int = 0) -> list[BarnSummary]:
+    """One :class:`BarnSummary` per planner × plant of ``runs``.
+
+    ``failed`` is the number of runs of the batch that raised or whose worker died
+    (they are not in ``runs``, and are reported apart, not counted in any rate).
+    """
+    out = []
+    for (planner, plant), group in _groups(runs).items():
+        n = len(group)
+        counts = {o: sum(b.outcome == o for b in group) for o in OUTCOMES}
+        success = _rate(counts["success"], n)
+        collision = _rate(counts["collision"], n)
+        timeout = _rate(counts["timeout"], n)
+        times = [b.time_s for b in group if b.success]
+        judged = [b.agrees for b in group if b.agrees is not None]
+        out.append(
+            BarnSummary(
+                planner=planner,
+                plant=plant,
+                runs=n,
+                failed=failed,
+                success_rate=success[0],
+                success_ci95_low=success[1],
+                success_ci95_high=success[2],
+                collision_rate=collision[0],
+                collision_ci95_low=collision[1],
+                collision_ci95_high=collision[2],
+                timeout_rate=timeout[0],
+                timeout_ci95_low=timeout[1],
+                timeout_ci95_high=timeout[2],
+                fault_rate=counts["fault"] / n,
+                mean_time_s=float(np.mean(times)) if times else math.nan,
+                mean_score=float(np.mean([b.score for b in group])),
+                judged_pairs=len(judged),
+                agree_rate=sum(judged) / len(judged) if judged else math.nan,
+            )
+        )
+    return out
+
+
+def _write_csv(path: Path, names: Sequence[str], rows: Sequence[dict[str, Any]]) -> Path:
+    with path.open("w", newline="", encoding="utf-8") as fh:
+        writer = csv.writer(fh, lineterminator="\n")
+        writer.writerow(names)
+        for row in rows:
+            writer.writerow([cell_text(row[n]) for n in names])
+    return path
+
+
+def world_table(
+    runs: Sequence[BarnRun], worlds: Sequence[BarnWorldInfo]
+) -> tuple[list[str], list[dict[str, Any]]]:
+    """The per-world table: the world's figures, then each planner × plant's outcome
+    and score."""
+    groups = sorted({(b.planner, b.plant) for b in runs})
+    names = ["world", "cylinders", "optimal_length_m", "clearance_mean_m", "clearance_min_m"]
+    for planner, plant in groups:
+        names += [f"{planner}/{plant} outcome", f"{planner}/{plant} score"]
+    by_key = {(b.world, b.planner, b.plant): b for b in runs}
+    rows = []
+    for w in worlds:
+        row: dict[str, Any] = {
+            "world": w.index,
+            "cylinders": len(w.scenario.obstacles),
+            "optimal_length_m": w.optimal_length_m,
+            "clearance_mean_m": w.clearance.mean,
+            "clearance_min_m": w.clearance.narrowest,
+        }
+        for planner, plant in groups:
+            found = by_key.get((w.index, planner, plant))
+            row[f"{planner}/{plant} outcome"] = found.outcome if found else ""
+            row[f"{planner}/{plant} score"] = found.score if found else math.nan
+        rows.append(row)
+    return names, rows
+
+
+def _cell(value: float, digits: int = 3) -> str:
+    return "-" if math.isnan(value) else f"{value:.{digits}f}"
+
+
+def barn_markdown(summaries: Sequence[BarnSummary], worlds: int) -> str:
+    """``barn.md``: the summary beside the published DWA row, labelled."""
+    d = PUBLISHED_DWA
+    lines = [
+        f"# BARN: {worlds} worlds",
+        "",
+        "Obstacles known to the planner (the scenario's cylinders), no sensing; the "
+        "challenge's task and score (`docs/barn.md`). Rates over finished runs, with 95% "
+        "Wilson intervals; mean time over successful runs; mean score over all runs.",
+        "",
+        "| planner | plant | runs | success [95% CI] | collision [95% CI] | timeout [95% CI] "
+        "| mean time [s] | mean score | agrees with ideal |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for s in summaries:
+        agree = "-" if s.judged_pairs == 0 else f"{s.agree_rate:.2f} of {s.judged_pairs}"
+        lines.append(
+            f"| {s.planner} | {s.plant} | {s.runs} "
+            f"| {_cell(s.success_rate, 2)} [{_cell(s.success_ci95_low, 2)}, "
+            f"{_cell(s.success_ci95_high, 2)}] "
+            f"| {_cell(s.collision_rate, 3)} [{_cell(s.collision_ci95_low, 2)}, "
+            f"{_cell(s.collision_ci95_high, 2)}] "
+            f"| {_cell(s.timeout_rate, 3)} [{_cell(s.timeout_ci95_low, 2)}, "
+            f"{_cell(s.timeout_ci95_high, 2)}] "
+            f"| {_cell(s.mean_time_s, 1)} | {_cell(s.mean_score, 4)} | {agree} |"
+        )
+    lines += [
+        f"| {d['planner']} | Gazebo (not this package) | 500 | {d['success_rate']:.2f} "
+        f"| {d['collision_rate']:.3f} | {d['timeout_rate']:.3f} | {d['mean_time_s']:.1f} "
+        f"| {d['mean_score']:.4f} | - |",
+        "",
+        f"The published row was measured otherwise: {d['measured']}. It is not a "
+        "like-for-like comparison: here every planner is given the map.",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def write_barn_tables(
+    out: Path,
+    runs: Sequence[BarnRun],
+    summaries: Sequence[BarnSummary],
+    worlds: Sequence[BarnWorldInfo],
+) -> list[Path]:
+    """``barn_runs.csv``, ``barn_summary.csv``, ``barn_worlds.csv`` and ``barn.md``."""
+    written = [
+        _write_csv(
+            out / "barn_runs.csv", [f.name for f in fields(BarnRun)], [asdict(b) for b in runs]
+        ),
+        _write_csv(
+            out / "barn_summary.csv",
+            [f.name for f in fields(BarnSummary)],
+            [asdict(s) for s in summaries],
+        ),
+    ]
+    names, rows = world_table(runs, worlds)
+    written.append(_write_csv(out / "barn_worlds.csv", names, rows))
+    md = out / "barn.md"
+    md.write_text(barn_markdown(summaries, len(worlds)), encoding="utf-8")
+    written.append(md)
+    return written
+
+
+_OUTCOME_STYLE: Final = {
+    "success": ("tab:green", "o"),
+    "collision": ("tab:red", "x"),
+    "timeout": ("tab:orange", "s"),
+    "fault": ("tab:purple", "^"),
+}
+
+
+def write_barn_figure(out: Path, runs: Sequence[BarnRun]) -> Path:
+    """``figures/barn_score_vs_clearance.png``: each world's score and outcome against its
+    mean clearance along the optimal path, one panel per planner × plant."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    groups = _groups(runs)
+    cols = min(3, len(groups))
+    nrows = math.ceil(len(groups) / cols)
+    fig, axes = plt.subplots(
+        nrows, cols, figsize=(4.2 * cols, 3.2 * nrows), squeeze=False, sharex=True, sharey=True
+    )
+    for ax, ((planner, plant), group) in zip(axes.flat, groups.items(), strict=False):
+        for outcome, (colour, marker) in _OUTCOME_STYLE.items():
+            picked = [b for b in group if b.outcome == outcome]
+            if picked:
+                ax.scatter(
+                    [b.clearance_mean_m for b in picked],
+                    [b.score for b in picked],
+                    c=colour,
+                    marker=marker,
+                    s=18,
+                    label=f"{outcome} ({len(picked)})",
+                )
+        ax.set_title(f"{planner} / {plant}", fontsize=9)
+        ax.legend(fontsize=7, loc="best", framealpha=0.6)
+        ax.grid(alpha=0.3)
+    for ax in axes.flat[len(groups) :]:
+        ax.set_visible(False)
+    for ax in axes[-1]:
+        ax.set_xlabel("mean clearance along the optimal path [m] (lower: harder)")
+    for ax in axes[:, 0]:
+        ax.set_ylabel("score (0.5 best)")
+    fig.tight_layout()
+    path = out / "figures" / "barn_score_vs_clearance.png"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def worst_worlds(runs: Sequence[BarnRun], planner: str, count: int) -> list[int]:
+    """The ``count`` worlds where ``planner`` scored least, summed over its plants
+    (ties: the more cluttered world first, then the lower number)."""
+    totals: dict[int, tuple[float, float]] = {}
+    for b in runs:
+        if b.planner == planner:
+            score, clearance = totals.get(b.world, (0.0, b.clearance_mean_m))
+            totals[b.world] = (score + b.score, clearance)
+    ranked = sorted(totals, key=lambda k: (totals[k][0], totals[k][1], k))
+    return ranked[:count]
