@@ -104,14 +104,14 @@ def barn(
 ) -> BarnOutput:
     """Run every run of ``config`` not yet in ``out``'s store, judge, write, manifest.
 
-    ``out`` is checked and every world read before any run; an earlier output of the
+    Every world is read, then ``out`` checked, before any run; an earlier output of the
     same job (or an interrupted one) is resumed, another job's output is refused unless
     ``force`` (see :func:`iapf.provenance.outdir.prepare_out`). ``on_record`` and
     ``on_start`` report progress as in :func:`iapf.batch.run_batch`.
     """
-    check_out(out)
     check_plants(config.plants)
-    worlds = barn_worlds(config)
+    worlds = barn_worlds(config)  # every input read before anything is written
+    check_out(out)
     specs = barn_specs(worlds, config.planners, config.plants)
     job = job_record(config)
     prepare_out(out, job, force=force, store_file=is_store_file, store_marker=STORE_MARKER)
