@@ -31,3 +31,8 @@ v_max: 1.0                      # m/s      [IAPF] = max_wheel_speed * wheel_radi
 omega_max: 4.0                  # rad/s    [IAPF] below 2 * v_max / track = 6.7 rad/s
 a_max: 1.0                      # m/s^2    [IAPF] well inside traction (mu g) and motor (2 tau_stall / (r m) = 12 m/s^2)
 alpha_max: 4.0                  # rad/s^2  [IAPF] the same wheel acceleration as a_max at track / 2
+drive: differential             # 1        [IAPF] two driven wheels and casters
+wheelbase: 0.0                  # m        [IAPF] one axle
+footprint_length: 0.0           # m        [IAPF] none: the footprint is the circle
+footprint_width: 0.0            # m        [IAPF] none: the footprint is the circle
+ground_clearance: 0.03          # m        [IAPF] chassis bottom above the ground, as before the field existed

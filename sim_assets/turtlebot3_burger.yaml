@@ -35,3 +35,8 @@ v_max: 0.22                     # m/s      [TB3]
 omega_max: 2.84                 # rad/s    [TB3]
 a_max: 1.0                      # m/s^2    [IAPF] inside traction and motor limits
 alpha_max: 4.0                  # rad/s^2  [IAPF]
+drive: differential             # 1        [IAPF] two driven wheels and casters
+wheelbase: 0.0                  # m        [IAPF] one axle
+footprint_length: 0.0           # m        [IAPF] none: the footprint is the circle
+footprint_width: 0.0            # m        [IAPF] none: the footprint is the circle
+ground_clearance: 0.03          # m        [IAPF] chassis bottom above the ground, as before the field existed

@@ -74,7 +74,12 @@ def test_pybullet_measures_the_spec_dimensions(name: str) -> None:
     assert measured.axle_height == pytest.approx(spec.wheel_radius, abs=1e-3)
     assert measured.tilt < 1e-3
     assert measured.joints["left_wheel_joint"] == measured.joints["right_wheel_joint"] == 0
-    assert measured.joints["rear_caster_joint"] == measured.joints["front_caster_joint"] == 4
+    if spec.drive == "skid":  # four driven wheels, no casters
+        assert measured.joints["rear_left_wheel_joint"] == 0
+        assert measured.joints["rear_right_wheel_joint"] == 0
+        assert not any("caster" in name for name in measured.joints)
+    else:
+        assert measured.joints["rear_caster_joint"] == measured.joints["front_caster_joint"] == 4
 
 
 @pytest.mark.physics

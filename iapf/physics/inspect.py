@@ -45,11 +45,15 @@ def _footprint(client: int, robot: int, links: list[int], centre: tuple[float, f
     """Radius of the robot seen from above, around ``centre`` [m].
 
     The chassis counts with its collision cylinder's radius (its axis-aligned box
-    would overstate it by the corners); every other link with the farthest corner of
-    its box, so a wheel or caster sticking out past the chassis would show.
+    would overstate it by the corners), or a box chassis with its half diagonal; every
+    other link with the farthest corner of its box, so a wheel or caster sticking out
+    past the chassis would show.
     """
     chassis = p.getCollisionShapeData(robot, -1, physicsClientId=client)[0]
-    reach = float(chassis[3][1])  # cylinder dimensions are (length, radius, 0)
+    if chassis[2] == p.GEOM_BOX:  # box dimensions are the full (length, width, height)
+        reach = 0.5 * math.hypot(float(chassis[3][0]), float(chassis[3][1]))
+    else:
+        reach = float(chassis[3][1])  # cylinder dimensions are (length, radius, 0)
     for link in links:
         lo, hi = p.getAABB(robot, link, physicsClientId=client)
         for x in (lo[0], hi[0]):
@@ -107,7 +111,13 @@ def measure_robot(
         width = sum(float(s[3][0]) for s in shapes) / 2
         centres = [p.getLinkState(robot, w, physicsClientId=client)[4] for w in wheels]
         track = math.dist(centres[0], centres[1])
-        mid = (0.5 * (centres[0][0] + centres[1][0]), 0.5 * (centres[0][1] + centres[1][1]))
+        # The base frame's origin: the mean of every wheel centre (one axle or two).
+        hubs = [
+            p.getLinkState(robot, j, physicsClientId=client)[4]
+            for name, j in joints.items()
+            if name.endswith("wheel_joint")
+        ]
+        mid = (sum(c[0] for c in hubs) / len(hubs), sum(c[1] for c in hubs) / len(hubs))
         _, q = p.getBasePositionAndOrientation(robot, physicsClientId=client)
         return MeasuredRobot(
             wheel_radius=radius,

@@ -16,7 +16,6 @@ import pybullet as p
 from iapf.physics.frames import yaw_of
 from iapf.physics.world import World
 from iapf.sim.plant import State
-from iapf.world.body import GROUND_CLEARANCE
 from iapf.world.robot import RobotSpec
 from iapf.world.scenario import Scenario
 
@@ -35,7 +34,7 @@ def touch_reach(spec: RobotSpec, tip_angle: float) -> float:
     height z above or below the axle moves sideways by at most |z| sin φ; past
     ``tip_angle`` the run is a fault anyway. Plus :data:`TOUCH_SLACK`.
     """
-    above = GROUND_CLEARANCE + spec.body_height - spec.wheel_radius  # chassis top
+    above = spec.ground_clearance + spec.body_height - spec.wheel_radius  # chassis top
     height = max(above, spec.wheel_radius)  # the wheels reach r above and below
     lean = height * math.sin(min(tip_angle, 0.5 * math.pi))
     return spec.footprint_radius + lean + TOUCH_SLACK

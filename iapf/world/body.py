@@ -10,8 +10,6 @@ from __future__ import annotations
 
 from iapf.world.robot import CASTER_SETBACK, RobotSpec
 
-#: Gap between the chassis bottom and the ground [m].
-GROUND_CLEARANCE = 0.03
 #: The chassis's centre of mass lies this far behind the axle [m]; about
 #: COM_BEHIND_AXLE / caster setback of the chassis weight rests on the rear caster.
 COM_BEHIND_AXLE = 0.02
@@ -24,7 +22,7 @@ CASTER_MASS = 0.05
 
 def body_centre_height(spec: RobotSpec) -> float:
     """Height of the chassis cylinder's centre above the axle [m]."""
-    return GROUND_CLEARANCE + 0.5 * spec.body_height - spec.wheel_radius
+    return spec.ground_clearance + 0.5 * spec.body_height - spec.wheel_radius
 
 
 def caster_offset(spec: RobotSpec) -> tuple[float, float, float]:

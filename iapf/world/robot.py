@@ -12,12 +12,13 @@ import difflib
 import math
 import re
 from pathlib import Path
-from typing import Final
+from typing import Final, Literal
 
 from pydantic import model_validator
 from pydantic.dataclasses import dataclass
 
 from iapf.core.errors import FieldValueError, InputFileError
+from iapf.core.footprint import Footprint
 from iapf.core.params import STRICT, param
 from iapf.world.assets import sim_assets_dir
 from iapf.world.scenario_validation import validate_strict
@@ -40,6 +41,12 @@ class RobotSpec:
     (``wheel_radius`` ahead and behind its contact point, ``wheel_width`` wide, at
     ``track / 2`` from the centre) and each caster (``caster_radius`` around a point
     :data:`CASTER_SETBACK` of the footprint radius from the axle).
+
+    A ``skid`` drive has four driven wheels at ``(±wheelbase / 2, ±track / 2)`` and no
+    casters; the left pair and the right pair each turn at one speed, so the wheels
+    scrub sideways whenever the base turns. A box footprint (``footprint_length`` by
+    ``footprint_width``, centred on the base frame) is then what every plant and
+    planner collides with; ``footprint_radius`` stays the circle that bounds it.
     """
 
     name: str = param("diffbot", "1", "Name of the spec (file stem in sim_assets/)")
@@ -83,20 +90,100 @@ class RobotSpec:
     omega_max: float = param(4.0, "rad/s", "Turn-rate limit |ω|", gt=0)
     a_max: float = param(1.0, "m/s^2", "Linear acceleration limit |dv/dt|", gt=0)
     alpha_max: float = param(4.0, "rad/s^2", "Angular acceleration limit |dω/dt|", gt=0)
+    # -- drive layout and footprint shape (the defaults keep a two-wheel base) ---------------
+    drive: Literal["differential", "skid"] = param(
+        "differential",
+        "1",
+        "Drive layout: two wheels and casters, or four driven wheels in left and right pairs",
+    )
+    wheelbase: float = param(
+        0.0, "m", "Distance between the front and rear axles (skid drive; 0 otherwise)", ge=0
+    )
+    footprint_length: float = param(
+        0.0, "m", "Length of the box footprint along x (0: the footprint is the circle)", ge=0
+    )
+    footprint_width: float = param(
+        0.0, "m", "Width of the box footprint along y (0: the footprint is the circle)", ge=0
+    )
+    ground_clearance: float = param(
+        0.03, "m", "Gap between the chassis bottom and flat ground", gt=0
+    )
+
+    @property
+    def footprint(self) -> Footprint:
+        """The outline every plant and planner collides with: the box, or the circle."""
+        return Footprint(
+            self.footprint_radius, 0.5 * self.footprint_length, 0.5 * self.footprint_width
+        )
+
+    @property
+    def wheel_offsets(self) -> tuple[tuple[str, float, float], ...]:
+        """Each wheel's name and centre (x, y) in the base frame [m].
+
+        The first two, ``left`` and ``right``, carry the side motors; a skid drive's
+        ``rear_left`` and ``rear_right`` are geared to the wheel ahead of them (one
+        motor per side, as on the Jackal).
+        """
+        half_track = 0.5 * self.track
+        if self.drive == "differential":
+            return (("left", 0.0, half_track), ("right", 0.0, -half_track))
+        half_base = 0.5 * self.wheelbase
+        return (
+            ("left", half_base, half_track),
+            ("right", half_base, -half_track),
+            ("rear_left", -half_base, half_track),
+            ("rear_right", -half_base, -half_track),
+        )
+
+    @model_validator(mode="after")
+    def _layout_consistent(self) -> RobotSpec:
+        if self.drive == "skid" and self.wheelbase <= 0.0:
+            raise FieldValueError("wheelbase", "a skid drive needs a wheelbase > 0 m")
+        if self.drive == "differential" and self.wheelbase != 0.0:
+            raise FieldValueError(
+                "wheelbase", f"{self.wheelbase:g} m given for a differential drive (one axle: 0)"
+            )
+        if (self.footprint_length > 0.0) != (self.footprint_width > 0.0):
+            raise FieldValueError(
+                "footprint_width" if self.footprint_length > 0.0 else "footprint_length",
+                "a box footprint needs both footprint_length and footprint_width > 0",
+            )
+        box = self.footprint
+        if box.is_box:
+            half_l, half_w = box.half_length, box.half_width
+            half_diagonal = math.hypot(half_l, half_w)
+            if half_diagonal > self.footprint_radius * (1 + 1e-9):
+                raise FieldValueError(
+                    "footprint_radius",
+                    f"{self.footprint_radius:g} m does not bound the box footprint: its "
+                    f"corners lie {half_diagonal:.4g} m from the centre",
+                )
+            reach_x = 0.5 * self.wheelbase + self.wheel_radius
+            reach_y = 0.5 * self.track + 0.5 * self.wheel_width
+            if reach_x > half_l or reach_y > half_w:
+                raise FieldValueError(
+                    "footprint_length" if reach_x > half_l else "footprint_width",
+                    f"the box footprint {self.footprint_length:g} x {self.footprint_width:g} m "
+                    f"does not contain the wheels (they reach {reach_x:.3g} m along and "
+                    f"{reach_y:.3g} m across)",
+                )
+        return self
 
     @model_validator(mode="after")
     def _parts_inside_footprint(self) -> RobotSpec:
         footprint = self.footprint_radius
-        corner = math.hypot(self.wheel_radius, self.track / 2 + self.wheel_width / 2)
+        corner = math.hypot(
+            0.5 * self.wheelbase + self.wheel_radius, self.track / 2 + self.wheel_width / 2
+        )
         if corner > footprint:
             raise FieldValueError(
                 "footprint_radius",
                 f"{footprint:g} m does not contain the wheels: their outer corners lie "
                 f"{corner:.3g} m from the centre (track / 2 + wheel_width / 2 across, "
-                "wheel_radius along)",
+                "wheelbase / 2 + wheel_radius along)",
             )
         caster = CASTER_SETBACK * footprint + self.caster_radius
-        if caster > footprint:
+        if self.drive == "differential" and caster > footprint:
             raise FieldValueError(
                 "caster_radius",
                 f"{self.caster_radius:g} m makes the casters reach {caster:.3g} m from the "
