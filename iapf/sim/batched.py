@@ -230,6 +230,7 @@ def _run_chunk(
     radii = np.array([o.radius for o in scenario.obstacles], dtype=float)
     # Contact distance per obstacle, as the kinematic plant's (footprint + radius) [m].
     reach = (radii + scenario.robot.footprint_radius)[:, None]
+    box = scenario.robot.footprint  # a box outline is tested with its own gap
     pose = scenes.start.copy()
     codes = np.full(scenes.size, RUNNING, dtype=np.int64)
     steps = np.zeros(scenes.size, dtype=np.int64)
@@ -241,7 +242,13 @@ def _run_chunk(
         # The motion model of iapf.world.motion (centre + velocity t) on every copy at once.
         at = robots.centres + velocity * t
         rho = np.hypot(robots.gx - robots.x, robots.gy - robots.y)
-        contact = np.any(np.hypot(robots.x - at[:, 0], robots.y - at[:, 1]) < reach, axis=0)
+        if box.is_box:
+            gaps = box.gaps(
+                robots.x, robots.y, np.arctan2(robots.s, robots.c), np.moveaxis(at, 2, 0), radii
+            )
+            contact = np.any(gaps < 0.0, axis=1)
+        else:
+            contact = np.any(np.hypot(robots.x - at[:, 0], robots.y - at[:, 1]) < reach, axis=0)
         finite = finite_pose(robots.x, robots.y, robots.c + robots.s)
         code = reason_code(False, finite, contact, rho, t, limits, watch, ARRAY)
         ended = code != RUNNING

@@ -30,6 +30,11 @@ class Samples(Protocol):
         ...
 
     @property
+    def theta(self) -> NDArray[np.float64]:
+        """Headings [rad], shape (S+1,)."""
+        ...
+
+    @property
     def obstacles(self) -> NDArray[np.float64]:
         """Obstacle centres at each sample [m], shape (S+1, K, 2)."""
         ...
@@ -82,7 +87,11 @@ def compute_metrics(traj: Samples, scenario: Scenario, *, reached: bool) -> Metr
     if traj.obstacles.shape[1]:
         dist = np.linalg.norm(xy[:, None, :] - traj.obstacles, axis=-1)
         radii = np.array([o.radius for o in scenario.obstacles])
-        gaps = dist - radii[None, :] - scenario.robot.footprint_radius
+        footprint = scenario.robot.footprint
+        if footprint.is_box:
+            gaps = footprint.gaps(xy[:, 0], xy[:, 1], traj.theta, traj.obstacles, radii)
+        else:
+            gaps = dist - radii[None, :] - footprint.radius
         d_min, clearance = float(dist.min()), float(gaps.min())
     else:
         d_min = clearance = math.inf

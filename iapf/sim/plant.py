@@ -12,6 +12,7 @@ import math
 from typing import NamedTuple, Protocol
 
 from iapf.core.control import Command
+from iapf.core.footprint import Footprint
 from iapf.core.kinematics import unicycle_step
 from iapf.sim.limits import CommandLimiter
 from iapf.world.motion import ObstacleMotion
@@ -83,7 +84,7 @@ class Plant(Protocol):
 
 
 class KinematicPlant:
-    """The ideal unicycle (Eq. 10), integrated exactly; contact from circle geometry.
+    """The ideal unicycle (Eq. 10), integrated exactly; contact from the footprint geometry.
 
     Its only fault is a non-finite command. It is fed the command limited as every
         plant limits it (:class:`iapf.sim.limits.CommandLimiter`, limits from the robot
@@ -95,12 +96,12 @@ class KinematicPlant:
     def __init__(self) -> None:
         self._state = State(0.0, 0.0, 0.0, 0.0)
         self._motion = ObstacleMotion.of([], [], [])
-        self._footprint = 0.0
+        self._footprint = Footprint(0.0)
         self._limiter: CommandLimiter | None = None
 
     def reset(self, scenario: Scenario) -> State:
         self._motion = scenario.motion
-        self._footprint = scenario.robot.footprint_radius
+        self._footprint = scenario.robot.footprint
         self._limiter = CommandLimiter(scenario.robot)
         start = scenario.start
         self._state = self._with_contact(start.x, start.y, start.theta, 0.0)
@@ -132,4 +133,4 @@ class KinematicPlant:
         return {"reversals": float(count)}
 
     def _with_contact(self, x: float, y: float, theta: float, t: float) -> State:
-        return State(x, y, theta, t, self._motion.overlaps(x, y, t, self._footprint))
+        return State(x, y, theta, t, self._motion.touches(self._footprint, x, y, theta, t))

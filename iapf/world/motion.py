@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from iapf.core.footprint import Footprint
 from iapf.core.planning import ObstacleView
 
 _Pairs = tuple[tuple[float, float], ...]
@@ -118,6 +119,13 @@ class ObstacleMotion:
             if hypot(x - (cx + vx * t), y - (cy + vy * t)) < radius + margin:
                 return True
         return False
+
+    def touches(self, footprint: Footprint, x: float, y: float, theta: float, t: float) -> bool:
+        """Whether the robot's outline at pose ``(x, y, theta)`` overlaps an obstacle at
+        time ``t`` [s]: :meth:`overlaps` for a circle, the box gap for a box."""
+        if not footprint.is_box:
+            return self.overlaps(x, y, t, footprint.radius)
+        return footprint.touches(x, y, theta, self.positions(t), self.radii)
 
     def view(self, t: float) -> ObstacleView:
         """What a planner sees at time ``t`` [s]: centres then, radii, velocities."""

@@ -147,25 +147,39 @@ class Scenario(BaseModel):
             note = f" (the robot spec named by {source}: robot)"
             raise InputFileError(exc.path, exc.field, exc.message + note) from None
 
+    def _check_endpoints_clear(self) -> None:
+        """The robot's outline clears every obstacle at the start (at the start heading)
+        and can fit at the goal (a box's inscribed circle: the arrival heading is free)."""
+        box = self.robot.footprint
+        footprint = box.radius
+        for label, (px, py) in (
+            ("start", (self.start.x, self.start.y)),
+            ("goal", (self.goal.x, self.goal.y)),
+        ):
+            for k, obs in enumerate(self.obstacles):
+                if not box.is_box:
+                    gap = math.dist((px, py), obs.centre) - obs.radius - footprint
+                    outline = f"radius {footprint:g} m"
+                elif label == "start":
+                    gap = float(box.gaps(px, py, self.start.theta, [obs.centre], [obs.radius])[0])
+                    outline = f"box {2 * box.half_length:g} x {2 * box.half_width:g} m"
+                else:
+                    gap = math.dist((px, py), obs.centre) - obs.radius - box.inscribed
+                    outline = f"inscribed radius {box.inscribed:g} m"
+                if gap < 0:
+                    raise FieldValueError(
+                        label,
+                        f"({px:g}, {py:g}) is inside obstacles[{k}]: the robot's footprint "
+                        f"({outline}) overlaps it by {-gap:.3g} m",
+                    )
+
     @model_validator(mode="after")
     def _check_consistency(self) -> Scenario:
         check_run_length(self.simulation, self.physics)
         robot = self.robot
         top_speed = min(self.controller.v_max, robot.max_wheel_speed * robot.wheel_radius)
         check_obstacle_speeds(self.obstacles, robot.footprint_radius, top_speed, self.simulation.dt)
-        footprint = self.robot.footprint_radius
-        for label, (px, py) in (
-            ("start", (self.start.x, self.start.y)),
-            ("goal", (self.goal.x, self.goal.y)),
-        ):
-            for k, obs in enumerate(self.obstacles):
-                gap = math.dist((px, py), obs.centre) - obs.radius - footprint
-                if gap < 0:
-                    raise FieldValueError(
-                        label,
-                        f"({px:g}, {py:g}) is inside obstacles[{k}]: the robot's footprint "
-                        f"(radius {footprint:g} m) overlaps it by {-gap:.3g} m",
-                    )
+        self._check_endpoints_clear()
         if not self.allow_overlap:
             for j, b in enumerate(self.obstacles):
                 for i in range(j):

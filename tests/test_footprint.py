@@ -1,0 +1,167 @@
+"""The footprint geometry: the signed gap from an oriented box to discs, and its users."""
+
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from iapf.core.control import Command
+from iapf.core.errors import InputFileError
+from iapf.core.footprint import Footprint, box_disc_gap
+from iapf.sim.metrics import compute_metrics
+from iapf.sim.plant import KinematicPlant
+from iapf.world.robot import load_robot_spec
+from iapf.world.scenario import Scenario, scenario_from_mapping
+
+JACKAL = load_robot_spec("jackal")
+BOX = JACKAL.footprint  # 0.508 x 0.430 m, bounding radius 0.3328 m
+
+coords = st.floats(-3.0, 3.0, allow_nan=False)
+angles = st.floats(-math.pi, math.pi, allow_nan=False)
+halves = st.floats(0.05, 0.6, allow_nan=False)
+radii = st.floats(0.0, 0.5, allow_nan=False)
+
+
+def _boundary_distance(hl: float, hw: float, px: float, py: float) -> float:
+    """Distance from a point (box frame) to the box's edge, by dense sampling (brute force)."""
+    s = np.linspace(-1.0, 1.0, 4001)
+    edge = np.concatenate(
+        [
+            np.stack([s * hl, np.full_like(s, hw)], 1),
+            np.stack([s * hl, np.full_like(s, -hw)], 1),
+            np.stack([np.full_like(s, hl), s * hw], 1),
+            np.stack([np.full_like(s, -hl), s * hw], 1),
+        ]
+    )
+    return float(np.min(np.hypot(edge[:, 0] - px, edge[:, 1] - py)))
+
+
+@settings(max_examples=200, deadline=None)
+@given(coords, coords, angles, halves, halves, coords, coords, radii)
+def test_the_gap_is_the_distance_to_the_edge_less_the_radius(
+    x: float, y: float, th: float, hl: float, hw: float, cx: float, cy: float, r: float
+) -> None:
+    gap = float(box_disc_gap(x, y, th, hl, hw, [(cx, cy)], [r])[0])
+    # The disc centre in the box frame, then the brute-force distance to the edge.
+    dx, dy = cx - x, cy - y
+    px = math.cos(th) * dx + math.sin(th) * dy
+    py = -math.sin(th) * dx + math.cos(th) * dy
+    inside = abs(px) <= hl and abs(py) <= hw
+    edge = _boundary_distance(hl, hw, px, py)
+    expected = (-edge if inside else edge) - r
+    assert gap == pytest.approx(expected, abs=2e-3 * max(hl, hw) + 1e-9)
+
+
+@settings(max_examples=200, deadline=None)
+@given(coords, coords, angles, halves, halves, coords, coords, radii)
+def test_the_box_lies_between_its_inscribed_and_bounding_circles(
+    x: float, y: float, th: float, hl: float, hw: float, cx: float, cy: float, r: float
+) -> None:
+    box = Footprint(math.hypot(hl, hw), hl, hw)
+    gap = float(box.gaps(x, y, th, [(cx, cy)], [r])[0])
+    dist = math.hypot(cx - x, cy - y)
+    assert dist - r - box.radius - 1e-9 <= gap <= dist - r - box.inscribed + 1e-9
+
+
+@settings(max_examples=100, deadline=None)
+@given(coords, coords, angles, angles, halves, halves, coords, coords, radii)
+def test_the_gap_does_not_depend_on_the_frame(
+    x: float, y: float, th: float, phi: float, hl: float, hw: float, cx: float, cy: float, r: float
+) -> None:
+    """Rotating and shifting the whole scene, or turning the box by π, changes nothing."""
+    c, s = math.cos(phi), math.sin(phi)
+    gap = box_disc_gap(x, y, th, hl, hw, [(cx, cy)], [r])[0]
+    turned = box_disc_gap(
+        c * x - s * y + 1.0,
+        s * x + c * y - 2.0,
+        th + phi,
+        hl,
+        hw,
+        [(c * cx - s * cy + 1.0, s * cx + c * cy - 2.0)],
+        [r],
+    )[0]
+    flipped = box_disc_gap(x, y, th + math.pi, hl, hw, [(cx, cy)], [r])[0]
+    assert turned == pytest.approx(gap, abs=1e-9)
+    assert flipped == pytest.approx(gap, abs=1e-9)
+
+
+def test_vectorised_over_poses_and_obstacles() -> None:
+    centres = np.array([[1.0, 0.0], [0.0, 1.0], [-2.0, 0.0]])
+    r = np.array([0.1, 0.2, 0.3])
+    xs, ys, ths = np.array([0.0, 0.5]), np.array([0.0, 0.0]), np.array([0.0, 1.0])
+    many = box_disc_gap(xs, ys, ths, 0.3, 0.2, centres, r)
+    assert many.shape == (2, 3)
+    for i in range(2):
+        for k in range(3):
+            one = box_disc_gap(xs[i], ys[i], ths[i], 0.3, 0.2, centres[k : k + 1], r[k : k + 1])
+            assert many[i, k] == one[0]
+    moving = box_disc_gap(xs, ys, ths, 0.3, 0.2, np.stack([centres, centres + 1.0]), r)
+    assert moving.shape == (2, 3)
+    assert moving[0].tolist() == many[0].tolist()
+
+
+def test_the_box_touches_where_its_inscribed_circle_would_not() -> None:
+    """An obstacle off a corner of the Jackal: inside the box, outside the inscribed disc."""
+    # Corner of the box at (0.254, 0.215); an obstacle of radius 0.075 centred just
+    # beyond the corner along the diagonal touches the box's corner region.
+    centre = (0.254 + 0.03, 0.215 + 0.03)
+    gap = float(BOX.gaps(0.0, 0.0, 0.0, [centre], [0.075])[0])
+    inscribed_gap = math.hypot(*centre) - 0.075 - BOX.inscribed
+    assert gap < 0.0  # the box overlaps it
+    assert inscribed_gap > 0.0  # the inscribed circle (radius 0.215 m) would not
+
+
+def test_the_bounding_circle_touches_where_the_box_does_not() -> None:
+    """An obstacle beside the Jackal's long side: inside the bounding circle, off the box."""
+    centre = (0.0, 0.215 + 0.075 + 0.02)  # 2 cm off the side
+    gap = float(BOX.gaps(0.0, 0.0, 0.0, [centre], [0.075])[0])
+    bounding_gap = math.hypot(*centre) - 0.075 - BOX.radius
+    assert gap == pytest.approx(0.02)
+    assert bounding_gap < 0.0  # a circle of 0.3328 m would already collide
+    # Turned by 90° the box's long side faces it, and the same obstacle is hit.
+    assert float(BOX.gaps(0.0, 0.0, math.pi / 2, [centre], [0.075])[0]) < 0.0
+
+
+def _jackal_scene(centre: tuple[float, float], theta: float = 0.0) -> Scenario:
+    return scenario_from_mapping(
+        {
+            "name": "box",
+            "robot": "jackal",
+            "start": {"x": 0.0, "y": 0.0, "theta": theta},
+            "goal": {"x": 5.0, "y": 0.0},
+            "obstacles": [{"centre": list(centre), "radius": 0.075}],
+        }
+    )
+
+
+def test_the_kinematic_plant_and_the_metrics_use_the_box() -> None:
+    beside = _jackal_scene((0.0, 0.31))  # 2 cm off the long side
+    plant = KinematicPlant()
+    assert not plant.reset(beside).contact
+    state = plant.step(Command(0.0, 4.0), 0.1)  # turning in place sweeps the corner into it
+    for _ in range(5):
+        state = plant.step(Command(0.0, 4.0), 0.1)
+    assert state.contact
+    # The metrics: the same pose, standing, is 2 cm clear; turned by 90°, overlapping.
+    for theta, clear in ((0.0, True), (math.pi / 2, False)):
+        samples = SimpleNamespace(
+            t=np.array([0.0, 0.1]),
+            xy=np.zeros((2, 2)),
+            theta=np.full(2, theta),
+            obstacles=np.array([[[0.0, 0.31]], [[0.0, 0.31]]]),
+        )
+        metrics = compute_metrics(samples, beside, reached=False)
+        assert metrics.collided is not clear
+        if clear:
+            assert metrics.clearance_min_m == pytest.approx(0.02, abs=1e-9)
+
+
+def test_scenario_validation_uses_the_box_at_the_start_heading() -> None:
+    _jackal_scene((0.0, 0.31))  # clear of the side: accepted
+    with pytest.raises(InputFileError, match=r"start.*box 0\.508 x 0\.43 m"):
+        _jackal_scene((0.0, 0.31), theta=math.pi / 2)  # the nose is in it
