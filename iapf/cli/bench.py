@@ -52,6 +52,42 @@ FIGURES: dict[str, Callable[[], float]] = {
 }
 
 
+def _barn_factor(plant: str) -> Callable[[], float]:
+    def measure() -> float:
+        from iapf.batch.barn_bench import barn_real_time_factor
+
+        return barn_real_time_factor(plant)
+
+    return measure
+
+
+def _barn_over_en3(plant: str) -> float:
+    from iapf.batch.barn_bench import barn_over_en3
+
+    return barn_over_en3(plant)
+
+
+def _barn_pass(worst: bool) -> float:
+    from iapf.batch.barn_bench import barn_pass_estimate
+
+    estimate = barn_pass_estimate("bullet", workers=2)
+    return estimate.worst_minutes if worst else estimate.minutes
+
+
+# BARN (iapf barn's default robot and planner): real-time factor of a run in world 0, and
+# the minutes of a 300-world pass on Bullet on 2 workers (iapf.batch.barn_bench).
+FIGURES.update(
+    {
+        "barn_bullet_real_time_factor": _barn_factor("bullet"),
+        "barn_mujoco_real_time_factor": _barn_factor("mujoco"),
+        "barn_bullet_real_time_factor_over_en3": lambda: _barn_over_en3("bullet"),
+        "barn_mujoco_real_time_factor_over_en3": lambda: _barn_over_en3("mujoco"),
+        "barn_300_worlds_bullet_2_workers_min": lambda: _barn_pass(worst=False),
+        "barn_300_worlds_bullet_2_workers_worst_min": lambda: _barn_pass(worst=True),
+    }
+)
+
+
 def _planner_figure(planner: str, count: int) -> Callable[[], float]:
     return lambda: bench.planner_evals_per_s(planner, count)
 

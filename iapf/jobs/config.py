@@ -195,7 +195,7 @@ class BarnConfig(_PlannersAndPlants):
     worlds: str = Field("", description="world numbers, e.g. 0-299 or 0,2,10-20; empty: all")
     sample: int = Field(0, ge=0, description="uniform sample of this many worlds; 0: all")
     seed: int = Field(0, ge=0, description="seed of the sample")
-    robot: str = Field("diffbot", description="robot spec name or file")
+    robot: str = Field("jackal", description="robot spec name or file")
     planners: tuple[str, ...] = Field(("dwa", "iapf", "iapf-robust"), description="planner names")
     plants: tuple[str, ...] = Field(DEFAULT_PLANTS, description="plant names")
     figures: bool = Field(True, description="write the figure")

@@ -1,4 +1,4 @@
-"""Locate the bundled ``sim_assets/`` and ``scenarios/`` folders.
+"""Locate the bundled ``sim_assets/`` and ``scenarios/`` folders (and the BARN sample).
 
 In a source checkout (or an editable install) they sit beside the package; in a
 wheel they are packaged under ``iapf/_data/``.
@@ -26,3 +26,13 @@ def sim_assets_dir() -> Path:
 def scenarios_dir() -> Path:
     """The folder holding the bundled scenario files (EN1-EN6)."""
     return _find("scenarios")
+
+
+def barn_sample_dir() -> Path:
+    """The folder of the three BARN worlds the project carries (0, 2 and 250, with their
+    path files and MIT licence): ``tests/data/barn`` in a checkout, packaged under
+    ``iapf/_data/barn`` in a wheel."""
+    for candidate in (_PACKAGE.parent / "tests" / "data" / "barn", _PACKAGE / "_data" / "barn"):
+        if candidate.is_dir():
+            return candidate
+    raise FileNotFoundError("the bundled BARN worlds were not found beside or inside the package")
