@@ -12,7 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from iapf.core.errors import InputFileError
-from iapf.world import barn
+from iapf.world import barn, barn_files
 from iapf.world.barn import (
     TASK,
     barn_mapping,
@@ -194,7 +194,7 @@ def test_external_entity_is_never_read(tmp_path: Path) -> None:
 
 
 def test_huge_world_file_is_refused(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(barn, "MAX_WORLD_BYTES", 1000)
+    monkeypatch.setattr(barn_files, "MAX_WORLD_BYTES", 1000)
     with pytest.raises(InputFileError, match="larger than the 1000-byte cap"):
         load_world(world_file(DATA, 0))
 

@@ -166,7 +166,8 @@ def test_export_writes_files_iapf_run_accepts(tmp_path: Path) -> None:
     assert main(["barn", str(DATA), "--worlds", "0,2", "--export", str(out)]) == 0
     files = sorted(out.glob("*.yaml"))
     assert [p.name for p in files] == ["barn_0.yaml", "barn_2.yaml"]
-    assert load_scenario(out / "barn_2.yaml") == barn_scenario(DATA, 2, "diffbot")
+    robot = BarnConfig(folder=str(DATA)).robot
+    assert load_scenario(out / "barn_2.yaml") == barn_scenario(DATA, 2, robot)
 
 
 def _hostile(tmp_path: Path) -> Path:

@@ -25,9 +25,8 @@ from iapf.batch.barn import (
     select_worlds,
     summarize_barn,
     worst_worlds,
-    write_barn_figure,
-    write_barn_tables,
 )
+from iapf.batch.barn_tables import write_barn_figure, write_barn_tables
 from iapf.batch.executors import ExecutorFactory
 from iapf.batch.export import Exported, export_batch
 from iapf.batch.runner import BatchReport, OnRecord, run_batch
