@@ -161,6 +161,7 @@ def test_bad_barn_configs_are_refused_in_one_line() -> None:
         assert "\n" not in str(info.value)
 
 
+@pytest.mark.slow
 def test_export_writes_files_iapf_run_accepts(tmp_path: Path) -> None:
     out = tmp_path / "exported"
     assert main(["barn", str(DATA), "--worlds", "0,2", "--export", str(out)]) == 0
@@ -168,6 +169,9 @@ def test_export_writes_files_iapf_run_accepts(tmp_path: Path) -> None:
     assert [p.name for p in files] == ["barn_0.yaml", "barn_2.yaml"]
     robot = BarnConfig(folder=str(DATA)).robot
     assert load_scenario(out / "barn_2.yaml") == barn_scenario(DATA, 2, robot)
+    run = ["run", str(out / "barn_2.yaml"), "--planner", "dwa", "--out", str(tmp_path / "r")]
+    assert main(run) == 0
+    assert (tmp_path / "r" / "summary.json").is_file()
 
 
 def _hostile(tmp_path: Path) -> Path:
