@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Final
@@ -29,7 +29,7 @@ from typing import Any, Final
 import numpy as np
 import yaml
 
-from iapf.analysis.agreement import judge_outcomes
+from iapf.analysis.agreement import Agreement, judge_outcomes
 from iapf.analysis.barn_score import OUTCOMES, judge_barn_run
 from iapf.batch.errors import BatchError
 from iapf.batch.spec import RunSpec
@@ -219,11 +219,33 @@ def barn_specs(
     ]
 
 
-def judge_rows(rows: Sequence[dict[str, Any]], worlds: Sequence[BarnWorldInfo]) -> list[BarnRun]:
-    """The store's finished rows of a BARN batch, judged (module docstring)."""
+def twin_verdicts(rows: Sequence[dict[str, Any]]) -> dict[str, Agreement]:
+    """The agreement verdict of every finished physics row against its ideal twin, by
+    run hash: the package's criterion on the Fréchet distance the batch engine stored
+    (:func:`iapf.analysis.agreement.judge_outcomes`)."""
+    done = [r for r in rows if r["status"] == "done"]
+    ideal = {r["pair_key"]: r for r in done if r["plant"] == IDEAL_PLANT}
+    verdicts = {}
+    for r in done:
+        twin = ideal.get(r["pair_key"]) if r["plant"] != IDEAL_PLANT else None
+        if twin is not None and math.isfinite(r["frechet_to_ideal_m"]):
+            verdicts[r["run_hash"]] = judge_outcomes(
+                (twin["plant"], twin["reason"]), (r["plant"], r["reason"]), r["frechet_to_ideal_m"]
+            )
+    return verdicts
+
+
+def judge_rows(
+    rows: Sequence[dict[str, Any]],
+    worlds: Sequence[BarnWorldInfo],
+    verdicts: Mapping[str, Agreement] | None = None,
+) -> list[BarnRun]:
+    """The store's finished rows of a BARN batch, judged by the challenge's rules, each
+    physics run with its verdict against the ideal twin (``verdicts`` by run hash;
+    :func:`twin_verdicts` of ``rows`` when not given)."""
     by_name = {w.scenario.name: w for w in worlds}
     done = [r for r in rows if r["status"] == "done" and r["scenario"] in by_name]
-    ideal = {r["pair_key"]: r for r in done if r["plant"] == IDEAL_PLANT}
+    found = twin_verdicts(rows) if verdicts is None else verdicts
     out = []
     for r in done:
         info = by_name[r["scenario"]]
@@ -235,14 +257,9 @@ def judge_rows(rows: Sequence[dict[str, Any]], worlds: Sequence[BarnWorldInfo]) 
             end_time_s=r["sim_time_s"],
             optimal_length_m=info.optimal_length_m,
         )
-        twin = ideal.get(r["pair_key"]) if r["plant"] != IDEAL_PLANT else None
-        agrees: bool | None = None
-        why = ""
-        if twin is not None and math.isfinite(r["frechet_to_ideal_m"]):
-            verdict = judge_outcomes(
-                (twin["plant"], twin["reason"]), (r["plant"], r["reason"]), r["frechet_to_ideal_m"]
-            )
-            agrees, why = verdict.agrees, verdict.reason
+        verdict = found.get(r["run_hash"])
+        agrees = None if verdict is None else verdict.agrees
+        why = "" if verdict is None else verdict.reason
         out.append(
             BarnRun(
                 world=info.index,
