@@ -189,17 +189,17 @@ def available_worlds(folder: Path) -> list[int]:
     return world_indices(folder)
 
 
-def export_scenarios(worlds: Sequence[BarnWorldInfo], out: Path) -> list[Path]:
+def export_scenarios(worlds: Sequence[BarnWorldInfo], out: Path, robot: str) -> list[Path]:
     """Write each world's scenario as ``out/barn_K.yaml``, a file ``iapf run`` accepts.
 
     The files hold the validated scenario in full (every parameter at its value),
-    with the robot by its name.
+    with the robot as ``robot`` named it: a bundled name, or a spec file's absolute path.
     """
     out.mkdir(parents=True, exist_ok=True)
     written = []
     for info in worlds:
         data = info.scenario.model_dump(mode="json")
-        data["robot"] = info.scenario.robot.name
+        data["robot"] = str(Path(robot).resolve()) if robot.endswith((".yaml", ".yml")) else robot
         path = out / f"barn_{info.index}.yaml"
         header = f"# {info.scenario.description}\n"
         path.write_text(header + yaml.safe_dump(data, sort_keys=False), encoding="utf-8")

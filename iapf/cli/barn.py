@@ -87,7 +87,7 @@ def _main(args: argparse.Namespace) -> int:
         return 2
     config = config_from_args(args)
     if args.export is not None:
-        written = export_scenarios(barn_worlds(config), args.export)
+        written = export_scenarios(barn_worlds(config), args.export, config.robot)
         print(f"exported {len(written)} scenario files to {args.export}")
         if args.out is None:
             return 0

@@ -209,6 +209,8 @@ def barn_mapping(
     InputFileError
         Unknown robot, or an invalid spec file.
     """
+    if robot.endswith((".yaml", ".yml")):  # a spec file: relative to here, not the world's
+        robot = str(Path(robot).resolve())
     spec = load_robot_spec(robot)
     return {
         "name": f"BARN-{index}",
