@@ -240,3 +240,29 @@ def test_job_runs_resumes_and_reproduces(
     assert main(["reproduce", str(out)]) == 0
     assert capsys.readouterr().out.rstrip().endswith(": reproduced")
     assert default_out(out).is_dir()
+
+
+def test_tables_and_figure_from_judged_runs(tmp_path: Path) -> None:
+    from iapf.batch.barn_tables import write_barn_figure, write_barn_tables
+
+    worlds = load_barn_worlds(DATA, [0, 2], "diffbot")
+    runs = [_run(0, "success", 0.3), _run(2, "collision", 0.0)]
+    summaries = summarize_barn(runs)
+    written = write_barn_tables(tmp_path, runs, summaries, worlds)
+    assert {p.name for p in written} == {
+        "barn_runs.csv",
+        "barn_summary.csv",
+        "barn_worlds.csv",
+        "barn.md",
+    }
+    with (tmp_path / "barn_worlds.csv").open() as fh:
+        table = list(csv.DictReader(fh))
+    assert [(r["world"], r["dwa/kinematic outcome"]) for r in table] == [
+        ("0", "success"),
+        ("2", "collision"),
+    ]
+    md = (tmp_path / "barn.md").read_text()
+    assert "| dwa | kinematic | 2 | 0.50 [" in md
+    assert "laser sensing" in md
+    figure = write_barn_figure(tmp_path, runs)
+    assert figure.stat().st_size > 1000

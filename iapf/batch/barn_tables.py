@@ -180,9 +180,14 @@ def write_barn_figure(out: Path, runs: Sequence[BarnRun]) -> Path:
     for ax in axes.flat[len(groups) :]:
         ax.set_visible(False)
     for ax in axes[-1]:
-        ax.set_xlabel("mean clearance along the optimal path [m] (lower: harder)")
+        ax.set_xlabel("mean path clearance [m]")
     for ax in axes[:, 0]:
         ax.set_ylabel("score (0.5 best)")
+    fig.suptitle(
+        "Score and outcome of each world against the mean clearance along its optimal path "
+        "(lower: harder)",
+        fontsize=9,
+    )
     fig.tight_layout()
     path = out / "figures" / "barn_score_vs_clearance.png"
     path.parent.mkdir(parents=True, exist_ok=True)
