@@ -88,11 +88,12 @@ def barn_markdown(summaries: Sequence[BarnSummary], worlds: int) -> str:
         "Wilson intervals; mean time over successful runs; mean score over all runs.",
         "",
         "| planner | plant | runs | success [95% CI] | collision [95% CI] | timeout [95% CI] "
-        "| mean time [s] | mean score | agrees with ideal |",
+        "| mean time [s] | mean score | physics runs agreeing with their ideal twin |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for s in summaries:
-        agree = "-" if s.judged_pairs == 0 else f"{s.agree_rate:.2f} of {s.judged_pairs}"
+        agreeing = round(s.agree_rate * s.judged_pairs) if s.judged_pairs else 0
+        agree = "-" if s.judged_pairs == 0 else f"{agreeing} of {s.judged_pairs}"
         lines.append(
             f"| {s.planner} | {s.plant} | {s.runs} "
             f"| {_cell(s.success_rate, 2)} [{_cell(s.success_ci95_low, 2)}, "
