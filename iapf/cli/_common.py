@@ -6,7 +6,10 @@ import argparse
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, Protocol
+
+if TYPE_CHECKING:
+    from iapf.batch.export import Exported
 
 
 def name_list(allowed: Sequence[str]) -> Callable[[str], tuple[str, ...]]:
@@ -41,3 +44,30 @@ def interrupted(out: Path) -> int:
         file=sys.stderr,
     )
     return 130
+
+
+class StoreJobOutput(Protocol):
+    """What a store-backed job returns that its command prints."""
+
+    @property
+    def markdown(self) -> Path: ...
+    @property
+    def exported(self) -> Exported: ...
+    @property
+    def written(self) -> tuple[Path, ...]: ...
+    @property
+    def manifest(self) -> Path: ...
+    @property
+    def index(self) -> Path: ...
+
+
+def print_store_job(headline: str, done: StoreJobOutput) -> int:
+    """Print a finished store job: ``headline`` to stderr, its Markdown table, every file
+    written, the manifest and the page; exit status 0."""
+    print(headline, file=sys.stderr)
+    print(done.markdown.read_text(encoding="utf-8"), end="")
+    for path in (done.exported.runs_csv, done.exported.summary_csv, *done.written):
+        print(f"wrote {path}")
+    print(f"wrote {done.manifest}")
+    print(f"report: {done.index}")
+    return 0

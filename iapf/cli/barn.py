@@ -20,7 +20,7 @@ from typing import Any
 
 from iapf.batch import make_factory
 from iapf.batch.barn import export_scenarios
-from iapf.cli._common import add_force, interrupted, name_list
+from iapf.cli._common import add_force, interrupted, name_list, print_store_job
 from iapf.cli._progress import with_progress
 from iapf.jobs.barn import barn, barn_worlds
 from iapf.jobs.config import BarnConfig, make_config
@@ -104,14 +104,8 @@ def _main(args: argparse.Namespace) -> int:
     except KeyboardInterrupt:
         return interrupted(args.out)
     report = done.report
-    print(
+    return print_store_job(
         f"barn: {len(done.worlds)} worlds, {report.total} runs ({report.skipped} already stored, "
         f"{report.failed} failed) in {report.wall_time_s:.0f} s",
-        file=sys.stderr,
+        done,
     )
-    print(done.markdown.read_text(encoding="utf-8"), end="")
-    for path in (done.exported.runs_csv, done.exported.summary_csv, *done.written):
-        print(f"wrote {path}")
-    print(f"wrote {done.manifest}")
-    print(f"report: {done.index}")
-    return 0
