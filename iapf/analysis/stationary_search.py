@@ -60,6 +60,12 @@ def field_planner(planner: str | object, scenario: Scenario) -> FieldEvaluator:
     return cast(FieldEvaluator, built)
 
 
+def has_field(planner: str, scenario: Scenario) -> bool:
+    """True when the planner named ``planner`` has a potential field to map
+    (:func:`field_planner` would accept it)."""
+    return callable(getattr(make_planner(planner, scenario), "evaluate", None))
+
+
 def _neighbour_stack(a: FloatArray) -> FloatArray:
     """The 8 neighbours of every interior node, shape (8, ny-2, nx-2)."""
     ny, nx = a.shape

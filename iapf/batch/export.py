@@ -11,6 +11,7 @@ from iapf.batch.figures import write_figures
 from iapf.batch.spec import RunSpec
 from iapf.batch.store import RunStore
 from iapf.batch.summary import GroupSummary, fill_deviations, summarize, write_summary_csv
+from iapf.core.outfile import output_dir
 from iapf.sim.record import batch_columns, write_runs_csv
 
 
@@ -57,5 +58,5 @@ def export_batch(
     records = store.records(hashes)
     write_runs_csv(runs_csv, records, batch_columns(records))
     write_summary_csv(summary_csv, summaries)
-    made = write_figures(rows, out / "figures") if figures else []
+    made = write_figures(rows, output_dir(out, "figures")) if figures else []
     return Exported(runs_csv, summary_csv, tuple(made), tuple(summaries), pairs)

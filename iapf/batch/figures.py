@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from iapf.batch.summary import group_by, swept_names, wilson_interval
+from iapf.report.figures_style import save_figure
 
 
 def _pyplot() -> Any:
@@ -57,7 +58,7 @@ def success_vs_obstacles(rows: Sequence[dict[str, Any]], path: Path) -> Path | N
     ax.grid(alpha=0.3)
     ax.legend()
     fig.tight_layout()
-    fig.savefig(path, dpi=120, metadata={"Software": None})
+    save_figure(fig, path, 120)
     plt.close(fig)
     return path
 
@@ -122,7 +123,7 @@ def sweep_heatmaps(rows: Sequence[dict[str, Any]], folder: Path) -> list[Path]:
                 fig.colorbar(image, ax=ax, shrink=0.8)
         fig.tight_layout()
         path = folder / f"heatmap_{a}_{b}.png"
-        fig.savefig(path, dpi=110, metadata={"Software": None})
+        save_figure(fig, path, 110)
         plt.close(fig)
         written.append(path)
     return written
@@ -150,14 +151,13 @@ def deviation_cdf(rows: Sequence[dict[str, Any]], path: Path) -> Path | None:
     ax.grid(alpha=0.3, which="both")
     ax.legend()
     fig.tight_layout()
-    fig.savefig(path, dpi=120, metadata={"Software": None})
+    save_figure(fig, path, 120)
     plt.close(fig)
     return path
 
 
 def write_figures(rows: Sequence[dict[str, Any]], folder: Path) -> list[Path]:
     """All batch figures into ``folder`` (created); returns the files written."""
-    folder.mkdir(parents=True, exist_ok=True)
     out: list[Path] = []
     for made in (
         success_vs_obstacles(rows, folder / "success_vs_obstacles.png"),

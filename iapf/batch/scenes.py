@@ -25,6 +25,7 @@ from iapf.batch.errors import SceneGenerationError
 from iapf.core.errors import FieldValueError
 from iapf.core.params import STRICT, param
 from iapf.world.bounds import check_run_length
+from iapf.world.caps import MAX_ARENA_M, MAX_ATTEMPTS, MAX_GRID_CELLS, MAX_OBSTACLES
 from iapf.world.robot import RobotSpec
 from iapf.world.scenario import Goal, Obstacle, Pose, Scenario
 from iapf.world.settings import MAX_TIME_LIMIT, PhysicsParams, SimulationParams
@@ -34,10 +35,12 @@ from iapf.world.settings import MAX_TIME_LIMIT, PhysicsParams, SimulationParams
 class SceneConfig:
     """What random scenes look like."""
 
-    width: float = param(10.0, "m", "Arena extent along x", gt=0)
-    height: float = param(10.0, "m", "Arena extent along y", gt=0)
-    min_obstacles: int = param(1, "1", "Fewest obstacles in a scene", ge=0)
-    max_obstacles: int = param(8, "1", "Most obstacles in a scene (inclusive)", ge=0)
+    width: float = param(10.0, "m", "Arena extent along x", gt=0, le=MAX_ARENA_M)
+    height: float = param(10.0, "m", "Arena extent along y", gt=0, le=MAX_ARENA_M)
+    min_obstacles: int = param(1, "1", "Fewest obstacles in a scene", ge=0, le=MAX_OBSTACLES)
+    max_obstacles: int = param(
+        8, "1", "Most obstacles in a scene (inclusive)", ge=0, le=MAX_OBSTACLES
+    )
     min_radius: float = param(0.3, "m", "Smallest obstacle radius", gt=0)
     max_radius: float = param(0.7, "m", "Largest obstacle radius", gt=0)
     min_gap: float = param(0.5, "m", "Smallest surface-to-surface gap between obstacles", ge=0)
@@ -53,13 +56,19 @@ class SceneConfig:
         60.0, "s", "Simulation time limit of the generated scenarios", gt=0, le=MAX_TIME_LIMIT
     )
     grid_resolution: float = param(0.1, "m", "Cell size of the path-check occupancy grid", gt=0)
-    max_attempts: int = param(1000, "1", "Draws per scene before giving up", ge=1)
+    max_attempts: int = param(1000, "1", "Draws per scene before giving up", ge=1, le=MAX_ATTEMPTS)
 
     def __post_init__(self) -> None:
         if self.max_obstacles < self.min_obstacles:
             raise ValueError("max_obstacles must be >= min_obstacles")
         if self.max_radius < self.min_radius:
             raise ValueError("max_radius must be >= min_radius")
+        cells = (self.width / self.grid_resolution) * (self.height / self.grid_resolution)
+        if cells > MAX_GRID_CELLS:
+            raise ValueError(
+                f"grid_resolution {self.grid_resolution:g} m makes {cells:.3g} grid cells; "
+                f"at most {MAX_GRID_CELLS:,} are allowed (raise grid_resolution)"
+            )
         if 2 * self.edge_band > self.width:
             raise ValueError("edge_band must be at most half the width")
         try:  # the scenes' runs keep the default timing: they must respect the run bounds

@@ -15,6 +15,7 @@ from iapf.batch.scenes import SceneConfig, generate_scenes
 from iapf.batch.spec import RunSpec
 from iapf.batch.sweep import SweepAxis, expand
 from iapf.sim.registry import PLANTS, RegistryError, planner_names, plant_names
+from iapf.world.caps import MAX_RUNS
 from iapf.world.scenario import Scenario, load_scenario
 
 SCENARIO_SUFFIXES = (".yaml", ".yml")
@@ -101,11 +102,26 @@ def check_plants(plants: Sequence[str]) -> None:
             ) from None
 
 
+def check_run_count(scenes: int, plan: BatchPlan) -> None:
+    """Refuse a batch of more than :data:`~iapf.world.caps.MAX_RUNS` runs, before any scene
+    is generated."""
+    runs = scenes * len(plan.planners) * len(plan.plants)
+    for axis in plan.sweep:
+        runs *= len(axis.values)
+    if runs > MAX_RUNS:
+        raise BatchError(
+            f"{scenes} scenes x {len(plan.planners)} planners x {len(plan.plants)} plants"
+            f"{' x the sweep' if plan.sweep else ''} make {runs:,} runs; at most {MAX_RUNS:,} "
+            "are allowed in one batch"
+        )
+
+
 def build_specs(plan: BatchPlan) -> list[RunSpec]:
     """Every run of ``plan``: (folder scenes + random scenes) × planners × sweep × plants."""
     scenes: list[tuple[Scenario, int]] = []
     for folder in plan.scenario_dirs:
         scenes += [(s, 0) for s in scenarios_from_dir(Path(folder))]
+    check_run_count(len(scenes) + plan.random, plan)
     if plan.random:
         scenes += [(s, plan.seed) for s in generate_scenes(plan.scene, plan.random, plan.seed)]
     return expand(scenes, plan.planners, plan.plants, plan.sweep)

@@ -33,7 +33,6 @@ import logging
 import math
 import os
 import sqlite3
-import tempfile
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any, Final
@@ -47,6 +46,7 @@ from iapf.batch.spec import RunSpec
 from iapf.batch.worker import RunOutcome, outcome_record
 from iapf.core.closing import Closing
 from iapf.core.hashing import sha256_hex
+from iapf.core.outfile import check_not_link, write_output
 from iapf.sim.metrics import Metrics
 from iapf.sim.record import METRIC_COLUMNS as METRIC_COLUMNS
 from iapf.sim.record import RunRecord, float_from_json, float_from_sql, json_value, sql_value
@@ -119,9 +119,12 @@ class RunStore(Closing):
     def __init__(self, root: Path | str, *, lock: bool = True) -> None:
         self.root = Path(root)
         self.root.mkdir(parents=True, exist_ok=True)
+        for name in (LOCK_NAME, DB_NAME, f"{DB_NAME}-wal", f"{DB_NAME}-shm", f"{DB_NAME}-journal"):
+            check_not_link(self.root / name)  # SQLite opens them by name: no link there
         self._lock_fd: int | None = None
         if lock:
-            self._lock_fd = os.open(self.root / LOCK_NAME, os.O_RDWR | os.O_CREAT, 0o644)
+            flags = os.O_RDWR | os.O_CREAT | getattr(os, "O_NOFOLLOW", 0)
+            self._lock_fd = os.open(self.root / LOCK_NAME, flags, 0o644)
             try:
                 fcntl.flock(self._lock_fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except OSError:
@@ -219,7 +222,7 @@ class RunStore(Closing):
         digest: str | None = None
         if outcome.npz is not None:
             path = self.trajectory_path(spec.run_hash)
-            _write_atomic(path, outcome.npz)
+            write_output(path, outcome.npz, root=self.root)
             rel = str(path.relative_to(self.root))
             digest = sha256_hex(outcome.npz)
         finished = dt.datetime.now(dt.UTC).isoformat(timespec="seconds")
@@ -322,17 +325,3 @@ def _record(row: dict[str, Any]) -> RunRecord:
         trajectory=row["trajectory"] or "",
         extras=tuple(sorted(row["extras"].items())),
     )
-
-
-def _write_atomic(path: Path, data: bytes) -> None:
-    """Write ``data`` to a temporary file beside ``path``, then rename it into place."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.stem, suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise

@@ -29,6 +29,7 @@ from iapf.batch.scenes import SceneConfig, generate_scenes, occupancy_grid
 from iapf.batch.spec import RunSpec
 from iapf.batch.summary import group_by, wilson_interval
 from iapf.core.errors import IapfError
+from iapf.core.outfile import open_output, write_output
 from iapf.core.params import STRICT, param
 from iapf.world.scenario import Scenario
 
@@ -287,7 +288,7 @@ def write_study(
     written = [out / "study.csv", out / "study_by_count.csv", out / "study.md"]
     _write_csv(written[0], [asdict(r) for r in table])
     _write_csv(written[1], success_by_count(rows))
-    written[2].write_text(markdown_table(table), encoding="utf-8")
+    write_output(written[2], markdown_table(table))
     figure = success_vs_obstacles(rows, out / "success_vs_obstacles.png")
     if figure is not None:
         written.append(figure)
@@ -295,7 +296,7 @@ def write_study(
 
 
 def _write_csv(path: Path, records: Sequence[dict[str, Any]]) -> None:
-    with path.open("w", newline="", encoding="utf-8") as fh:
+    with open_output(path, newline="") as fh:
         if not records:
             return
         writer = csv.DictWriter(fh, fieldnames=list(records[0]))

@@ -30,6 +30,7 @@ from numpy.typing import NDArray
 
 from iapf.analysis.deviation import discrete_frechet, time_aligned_rms
 from iapf.batch.store import RunStore
+from iapf.core.outfile import open_output
 from iapf.sim.record import cell_text
 
 #: Two-sided 95% standard normal quantile.
@@ -244,7 +245,7 @@ def swept_names(rows: Iterable[dict[str, Any]]) -> list[str]:
 def write_summary_csv(path: Path, summaries: Sequence[GroupSummary]) -> None:
     """``summary.csv``: one row per planner × plant (:class:`GroupSummary` columns)."""
     names = [f.name for f in fields(GroupSummary)]
-    with path.open("w", newline="", encoding="utf-8") as fh:
+    with open_output(path, newline="") as fh:
         writer = csv.writer(fh, lineterminator="\n")
         writer.writerow(names)
         for s in summaries:

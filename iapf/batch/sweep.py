@@ -29,6 +29,7 @@ from iapf.batch.spec import RunSpec, unique_specs
 from iapf.core.control import ControllerParams
 from iapf.core.errors import InputFileError
 from iapf.core.planners import IapfParams, TapfParams
+from iapf.world.caps import MAX_SWEEP_VALUES
 from iapf.world.scenario import Scenario, scenario_from_mapping
 from iapf.world.settings import PhysicsParams, SimulationParams
 
@@ -114,8 +115,13 @@ def parse_axis(text: str) -> SweepAxis:
     name = name.strip()
     if not sep or not name:
         raise SweepError(f"sweep {text!r} is not of the form NAME=V1,V2,...")
+    items = rest.split(",")
+    if len(items) > MAX_SWEEP_VALUES:
+        raise SweepError(
+            f"sweep {name!r}: {len(items)} values; at most {MAX_SWEEP_VALUES} are allowed per axis"
+        )
     values: list[float] = []
-    for item in rest.split(","):
+    for item in items:
         try:
             value = float(item)
         except ValueError:

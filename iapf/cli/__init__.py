@@ -7,7 +7,6 @@ name starts with ``_`` are helpers, not subcommands.
 
 from __future__ import annotations
 
-import argparse
 import importlib
 import logging
 import pkgutil
@@ -15,17 +14,16 @@ import sys
 from collections.abc import Sequence
 
 from iapf import __version__
+from iapf.cli._parser import Parser, parse
 from iapf.core.errors import IapfError
 
 #: Exit status after Ctrl-C (128 + SIGINT), as a shell reports it.
 INTERRUPTED = 130
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser() -> Parser:
     """The argument parser with every subcommand registered."""
-    parser = argparse.ArgumentParser(
-        prog="iapf", description="IAPF motion planning for a differential-drive robot."
-    )
+    parser = Parser(prog="iapf", description="IAPF motion planning for a differential-drive robot.")
     parser.add_argument("--version", action="version", version=f"iapf {__version__}")
     parser.add_argument("-v", "--verbose", action="store_true", help="log progress to stderr")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -40,7 +38,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns the process exit status (2 for bad input, 130 on Ctrl-C)."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parse(parser, argv)
     logging.basicConfig(
         level=logging.INFO if args.verbose else logging.WARNING,
         format="%(levelname)s %(name)s: %(message)s",

@@ -44,7 +44,6 @@ def register(sub: Any) -> None:
         "batch",
         help="run many scenarios x planners x parameters x plants into a resumable store",
         description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     src = p.add_argument_group("sources")
     src.add_argument(

@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from iapf.cli._common import add_force
+from iapf.core.hashing import slug
 from iapf.jobs.config import RunConfig, make_config
 from iapf.jobs.run import run
 from iapf.sim.registry import planner_names, plant_names
@@ -18,9 +19,15 @@ def register(sub: Any) -> None:
         "run", help="run one scenario with one planner on one plant"
     )
     p.add_argument("scenario", help="bundled name (EN1..EN6) or a scenario YAML file")
-    p.add_argument("--planner", choices=planner_names(), default="iapf")
-    p.add_argument("--plant", choices=plant_names(), default="kinematic")
-    p.add_argument("--out", type=Path, default=Path("run"), help="output folder")
+    p.add_argument("--planner", choices=planner_names(), default="iapf", help="the planner")
+    p.add_argument("--plant", choices=plant_names(), default="kinematic", help="the plant")
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        help="output folder (default: run-SCENARIO-PLANNER-PLANT, one folder per job, so a "
+        "second run of another scenario does not collide with the first)",
+    )
     p.add_argument("--gui", action="store_true", help="open PyBullet's window (bullet plant)")
     add_force(p)
     p.add_argument(
@@ -54,8 +61,15 @@ def config_from_args(args: argparse.Namespace) -> RunConfig:
     return config
 
 
+def default_out(args: argparse.Namespace) -> Path:
+    """``run-<scenario>-<planner>-<plant>`` in the current folder (names made safe)."""
+    stem = slug(Path(args.scenario).stem)
+    return Path(f"run-{stem}-{slug(args.planner)}-{slug(args.plant)}")
+
+
 def _main(args: argparse.Namespace) -> int:
-    done = run(config_from_args(args), args.out, force=args.force, gui=args.gui)
+    out = default_out(args) if args.out is None else args.out
+    done = run(config_from_args(args), out, force=args.force, gui=args.gui)
     result = done.result
     m = result.metrics
     print(

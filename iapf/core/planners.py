@@ -65,6 +65,11 @@ class TapfParams:
     )
 
 
+#: Largest exponent ``n`` of the goal factor S_rg^n (the paper uses 2; far beyond it the
+#: factor underflows to zero everywhere but at the goal). Listed in :mod:`iapf.world.caps`.
+MAX_GOAL_EXPONENT = 100.0
+
+
 @pdataclass(frozen=True, config=STRICT)
 class IapfParams:
     """Parameters of the improved APF (Eq. 4-8)."""
@@ -72,7 +77,9 @@ class IapfParams:
     xi: float = param(2.25, "1/m^2", "Attractive gain ξ", gt=0)
     eta_per_xi: float = param(10.0, "1", "η/ξ; the paper sets η = 10ξ", gt=0)
     r: float = param(1.5, "m", "Influence radius r: the Gompertz switch's edge", gt=0)
-    n: float = param(1.9, "1", "Exponent n of the GNRON goal factor S_rg^n", ge=1)
+    n: float = param(
+        1.9, "1", "Exponent n of the GNRON goal factor S_rg^n", ge=1, le=MAX_GOAL_EXPONENT
+    )
     psi_reach: float = param(
         1.25, "1", "Working variant: ψ is gated at this multiple of the cone's radius", gt=0
     )

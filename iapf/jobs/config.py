@@ -21,6 +21,13 @@ from iapf.batch.study import StudyConfig
 from iapf.core.errors import IapfError
 from iapf.jobs.envelope_grid import AXES, ENVS, PLANNERS
 from iapf.sim.registry import planner_names, plant_names
+from iapf.world.caps import (
+    MAX_OBSTACLES,
+    MAX_RANDOM_SCENES,
+    MAX_SCENES_PER_COUNT,
+    MAX_SEED,
+    MAX_SWEEP_VALUES,
+)
 from iapf.world.scenario import bundled_scenarios
 
 _CONFIG: Final = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
@@ -123,10 +130,12 @@ class BatchConfig(_PlannersAndPlants):
     model_config = _CONFIG
     kind: Literal["batch"] = "batch"
     scenario_dirs: tuple[str, ...] = Field((), description="folders of scenario files")
-    random: int = Field(0, ge=0, description="number of random scenes")
-    seed: int = Field(0, description="seed of the random scenes")
+    random: int = Field(0, ge=0, le=MAX_RANDOM_SCENES, description="number of random scenes")
+    seed: int = Field(0, ge=0, le=MAX_SEED, description="seed of the random scenes")
     scene: SceneConfig = Field(default_factory=SceneConfig, description="random-scene settings")
-    sweep: tuple[str, ...] = Field((), description="parameter axes, NAME=V1,V2,...")
+    sweep: tuple[str, ...] = Field(
+        (), max_length=MAX_SWEEP_VALUES, description="parameter axes, NAME=V1,V2,..."
+    )
     planners: tuple[str, ...] = Field(("tapf", "iapf"), description="planner names")
     plants: tuple[str, ...] = Field(("kinematic", "bullet"), description="plant names")
     figures: bool = Field(True, description="write the figures")
@@ -141,12 +150,20 @@ class StudyJobConfig(_PlannersAndPlants):
 
     model_config = _CONFIG
     kind: Literal["study"] = "study"
-    seed: int = Field(StudyConfig().seed, ge=0, description="scenes of c obstacles: seed + c")
+    seed: int = Field(
+        StudyConfig().seed, ge=0, le=MAX_SEED, description="scenes of c obstacles: seed + c"
+    )
     scenes_per_count: int = Field(
-        StudyConfig().scenes_per_count, ge=1, description="scenes per obstacle count"
+        StudyConfig().scenes_per_count,
+        ge=1,
+        le=MAX_SCENES_PER_COUNT,
+        description="scenes per obstacle count",
     )
     max_obstacles: int = Field(
-        StudyConfig().max_obstacles, ge=1, description="most obstacles (inclusive)"
+        StudyConfig().max_obstacles,
+        ge=1,
+        le=MAX_OBSTACLES,
+        description="most obstacles (inclusive)",
     )
     planners: tuple[str, ...] = Field(default_factory=planner_names, description="planner names")
     plants: tuple[str, ...] = Field(("kinematic", "bullet"), description="plant names")

@@ -30,6 +30,7 @@ from iapf.analysis.agreement import FRECHET_TOLERANCE_M, EnvelopeCell, judge_pat
 from iapf.batch import RunSpec, RunStore, make_factory, run_batch
 from iapf.batch.executors import ExecutorFactory
 from iapf.batch.runner import BatchReport, OnRecord
+from iapf.core.outfile import open_output, write_output
 from iapf.jobs.config import EnvelopeConfig, job_record, make_config
 from iapf.jobs.envelope_grid import (
     AXES,
@@ -88,7 +89,7 @@ def _xy(samples: Mapping[str, NDArray[np.float64]]) -> NDArray[np.float64]:
 def write_csv(cells: Sequence[EnvelopeCell], path: Path) -> Path:
     """``envelope.csv``: one row per judged pair."""
     fields = [f.name for f in dataclasses.fields(EnvelopeCell)]
-    with path.open("w", newline="", encoding="utf-8") as handle:
+    with open_output(path, newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=fields)
         writer.writeheader()
         for cell in cells:
@@ -165,7 +166,7 @@ def write_results(cells: Sequence[EnvelopeCell], out: Path) -> dict[str, Path]:
 
     files = {"csv": write_csv(cells, out / "envelope.csv")}
     verdict = out / "envelope.md"
-    verdict.write_text(verdict_markdown(cells), encoding="utf-8")
+    write_output(verdict, verdict_markdown(cells))
     files["verdict"] = verdict
     files.update(write_heatmaps(cells, out))
     return files

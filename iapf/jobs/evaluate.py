@@ -20,6 +20,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from iapf.analysis.stationary_search import has_field
 from iapf.batch.executors import make_factory
 from iapf.batch.runner import run_batch
 from iapf.batch.spec import RunSpec
@@ -27,6 +28,7 @@ from iapf.batch.store import RunStore
 from iapf.batch.summary import IDEAL_PLANT, fill_deviations
 from iapf.batch.worker import RunOutcome, outcome_record
 from iapf.core.hashing import safe_stem, sha256_json, slug
+from iapf.core.outfile import output_dir, write_output
 from iapf.jobs.config import EvaluateConfig, job_record
 from iapf.jobs.notes import TABLE2_NOTES
 from iapf.jobs.outputs import (
@@ -121,8 +123,7 @@ def write_figures(
     from iapf.report import figures as plots  # matplotlib only when figures are wanted
     from iapf.report import overlay as compare_plots
 
-    fig_dir = out / "figures"
-    fig_dir.mkdir(parents=True, exist_ok=True)
+    fig_dir = output_dir(out, "figures")
     scene_of = {id(s.scenario): s for s in scenes}
     kinematic: dict[str, list[RunResult]] = {}
     for spec in specs:
@@ -133,6 +134,8 @@ def write_figures(
     written = [plots.figure4(kinematic, fig_dir / "figure4.png", scenarios=by_label)]
     for scene in dict((s.stem, s) for s in scenes).values():
         for planner in planners:
+            if not has_field(planner, scene.scenario):
+                continue  # a command planner (dwa, iapf-robust, a plug-in): no field to map
             name = f"field_{scene.stem}_{slug(planner)}.png"
             written.append(plots.field_map(scene.scenario, planner, fig_dir / name))
     ideal = {
@@ -230,10 +233,10 @@ def evaluate(
     if kinematic:
         text = table2_markdown(kinematic, TABLE2_NOTES, lambda r: label[r.run_hash])
         written.append(out / "table2.md")
-        written[-1].write_text(text, encoding="utf-8")
+        write_output(written[-1], text)
     if verdicts:
         written.append(out / "ideal_vs_physics.md")
-        written[-1].write_text(ideal_vs_physics_markdown(verdicts), encoding="utf-8")
+        write_output(written[-1], ideal_vs_physics_markdown(verdicts))
     if config.figures:
         written += write_figures(out, scenes, results, specs, config.planners)
     if config.animate:
@@ -274,5 +277,6 @@ def _animations(
             key=lambda r: order.get(r.plant, 1),
         )[:2]
         if runs:
-            jobs.append((out / "animations" / f"{scene.stem}_{planner}.gif", scene.path, runs))
+            folder = output_dir(out, "animations")
+            jobs.append((folder / f"{scene.stem}_{planner}.gif", scene.path, runs))
     return write_evaluation_animations(jobs, workers=workers)

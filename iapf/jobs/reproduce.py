@@ -60,6 +60,8 @@ from iapf.provenance.manifest import (
 )
 from iapf.provenance.outdir import OutputError, check_out, remove_listed
 from iapf.provenance.tolerance import Tolerance
+from iapf.world.assets import scenarios_dir
+from iapf.world.scenario import bundled_scenarios
 
 if TYPE_CHECKING:
     from iapf.batch.executors import ExecutorFactory
@@ -198,6 +200,7 @@ def reproduce(
     original = Path(original)
     manifest = read_manifest(original)
     config = parse_job(manifest.job, f"{original / MANIFEST_NAME}: job")
+    check_inputs_inside(config, original)
     out = default_out(original) if out is None else Path(out)
     if out.resolve() == original.resolve():
         raise ReproduceError(f"{out}: the re-run needs a folder other than the original")
@@ -210,6 +213,38 @@ def reproduce(
     if not (out / MANIFEST_NAME).is_file():
         raise ReproduceError(f"re-running the recorded {config.kind} job wrote no manifest")
     return _report(original, out, manifest, describe_job(config))
+
+
+#: The configuration fields that name scenario files or folders.
+INPUT_FIELDS: Final = ("scenario", "scenarios", "scenario_dirs", "envs")
+
+
+def check_inputs_inside(config: JobConfig, original: Path) -> None:
+    """Refuse a recorded input file outside ``original`` and the bundled scenes, unread.
+
+    A manifest is data from elsewhere: the paths it records are read only when they lie
+    inside the folder the user named, or among the bundled scenario files, so a
+    tampered manifest cannot make ``reproduce`` open (and quote) any other file.
+
+    Raises
+    ------
+    ReproduceError
+        Naming the manifest field and the path, never the file's content.
+    """
+    allowed = (original.resolve(), scenarios_dir().resolve())
+    bundled = {p.stem.upper() for p in bundled_scenarios()}
+    for name in INPUT_FIELDS:
+        value = getattr(config, name, None)
+        for text in (value,) if isinstance(value, str) else value or ():
+            path = Path(text)
+            if text.upper() in bundled and len(path.parts) == 1 and not path.exists():
+                continue
+            if not any(path.resolve().is_relative_to(folder) for folder in allowed):
+                raise ReproduceError(
+                    f"{original / MANIFEST_NAME}: job.config.{name}: {text!r} lies outside "
+                    f"{original} and the bundled scenes; reproduce reads no file outside the "
+                    "folder it was given (copy the scenario into it, or use --compare-only)"
+                )
 
 
 def describe_job(config: JobConfig) -> str:

@@ -28,6 +28,7 @@ from pathlib import Path, PurePosixPath
 from typing import Any, Final
 
 from iapf.core.hashing import sha256_hex, sha256_json
+from iapf.core.outfile import write_output
 from iapf.provenance.environment import environment, sha256_file
 from iapf.provenance.jsonable import to_jsonable as to_jsonable
 from iapf.provenance.tolerance import DEFAULT_VOLATILE_COLUMNS as DEFAULT_VOLATILE_COLUMNS
@@ -162,11 +163,7 @@ def write_manifest(
         "tolerance": tol.to_json(),
         "files": {rel: dataclasses.asdict(rec) for rel, rec in hash_files(out_dir, files).items()},
     }
-    path = out_dir / MANIFEST_NAME
-    tmp = path.with_name(MANIFEST_NAME + ".tmp")
-    tmp.write_text(json.dumps(data, indent=2, sort_keys=False) + "\n", encoding="utf-8")
-    tmp.replace(path)
-    return path
+    return write_output(out_dir / MANIFEST_NAME, json.dumps(data, indent=2) + "\n")
 
 
 def read_manifest(path: Path) -> Manifest:

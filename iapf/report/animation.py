@@ -32,6 +32,7 @@ from numpy.typing import NDArray
 from pydantic.dataclasses import dataclass as pdataclass
 
 from iapf.analysis.deviation import time_aligned_deviation
+from iapf.core.outfile import open_binary_output, replacing
 from iapf.core.params import STRICT, param
 from iapf.core.planning import ForcePlanner
 from iapf.report.recorder import CameraFrames
@@ -297,7 +298,15 @@ def write_gif(path: Path, images: NDArray[np.uint8], fps: float) -> Path:
     frames = [
         Image.fromarray(a).quantize(palette=palette, dither=Image.Dither.NONE) for a in images
     ]
-    frames[0].save(path, save_all=True, append_images=frames[1:], duration=1000.0 / fps, loop=0)
+    with open_binary_output(path) as handle:
+        frames[0].save(
+            handle,
+            format="GIF",
+            save_all=True,
+            append_images=frames[1:],
+            duration=1000.0 / fps,
+            loop=0,
+        )
     return path
 
 
@@ -321,21 +330,26 @@ def write_animation(
         mp4 = path.with_suffix(".mp4")
         try:
             # 640 x 480 px divide by 16, so the encoder does not resize the frames.
-            imageio_v2.mimwrite(
-                mp4,
-                list(images),
-                format="FFMPEG",
-                fps=s.fps,
-                codec="libx264",
-                pixelformat="yuv420p",
-                macro_block_size=16,
-                ffmpeg_log_level="error",
-            )
+            with replacing(mp4) as fresh:
+                _write_mp4(fresh, images, s.fps)
             written.append(mp4)
         except Exception as exc:  # an absent or broken ffmpeg costs the MP4, not the GIF
             logger.warning("no MP4 written (%s); the GIF is %s", exc, path)
-            mp4.unlink(missing_ok=True)
     return written
+
+
+def _write_mp4(path: Path, images: NDArray[np.uint8], fps: float) -> None:
+    """``path`` as an H.264 MP4 of ``images`` through ffmpeg."""
+    imageio_v2.mimwrite(
+        path,
+        list(images),
+        format="FFMPEG",
+        fps=fps,
+        codec="libx264",
+        pixelformat="yuv420p",
+        macro_block_size=16,
+        ffmpeg_log_level="error",
+    )
 
 
 def ideal_twin(scenario: Scenario, physics: RunResult) -> RunResult:

@@ -15,6 +15,8 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import LogNorm, Normalize
 from matplotlib.figure import Figure
 
+from iapf.report.figures_style import save_figure
+
 if TYPE_CHECKING:
     from iapf.analysis.agreement import EnvelopeCell
 
@@ -60,6 +62,6 @@ def write_heatmaps(cells: Sequence[EnvelopeCell], out: Path) -> dict[str, Path]:
         fig.suptitle(f"{planner}: physics against the ideal run", fontsize=9)
         fig.tight_layout()
         path = out / f"envelope_{planner}.png"
-        fig.savefig(path, dpi=120, metadata={"Software": None})
+        save_figure(fig, path, 120)
         files[f"heatmap_{planner}"] = path
     return files

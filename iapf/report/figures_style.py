@@ -5,9 +5,12 @@ from __future__ import annotations
 from collections.abc import Mapping
 from pathlib import Path
 from types import MappingProxyType
+from typing import Any
 
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+
+from iapf.core.outfile import open_binary_output
 
 #: Default resolution of saved figures [dots per inch].
 DPI = 120
@@ -43,5 +46,14 @@ def save_png(fig: Figure, path: Path | str, dpi: int) -> Path:
     """Save ``fig`` as a PNG at ``path`` (parents created); returns the path."""
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=dpi, format="png")
+    with open_binary_output(out) as handle:
+        fig.savefig(handle, dpi=dpi, format="png")
     return out
+
+
+def save_figure(fig: Any, path: Path, dpi: int) -> Path:
+    """Save a figure as a PNG at ``path`` without the Software tag (stable bytes), through
+    :func:`iapf.core.outfile.open_output`; returns the path."""
+    with open_binary_output(path) as handle:
+        fig.savefig(handle, dpi=dpi, format="png", metadata={"Software": None})
+    return path

@@ -22,6 +22,7 @@ from urllib.parse import quote
 
 from jinja2 import Environment, PackageLoader, select_autoescape
 
+from iapf.core.outfile import write_output
 from iapf.report import markdown
 
 INDEX = "index.html"
@@ -316,6 +317,4 @@ def render_index(folder: Path) -> str:
 
 def write_index(folder: Path) -> Path:
     """Write ``folder/index.html`` from the files in ``folder`` and return its path."""
-    path = folder / INDEX
-    path.write_text(render_index(folder), encoding="utf-8")
-    return path
+    return write_output(folder / INDEX, render_index(folder))

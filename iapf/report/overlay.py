@@ -19,6 +19,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Circle
 
 from iapf.analysis.deviation import compare_runs, time_aligned_deviation
+from iapf.core.outfile import open_binary_output
 from iapf.sim.loop import RunResult
 from iapf.world.scenario import Scenario, resolve_scenario
 
@@ -128,5 +129,6 @@ def overlay_figure(
     fig = overlay_figure_obj(ideal, physics, scenario)
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=DPI, format="png")
+    with open_binary_output(out) as handle:
+        fig.savefig(handle, dpi=DPI, format="png")
     return out

@@ -30,6 +30,7 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any, Final, Literal
 
+from iapf.core.outfile import open_output
 from iapf.sim.loop import RunResult, Trajectory
 from iapf.sim.metrics import Metrics
 from iapf.sim.termination import Reason
@@ -302,7 +303,7 @@ def write_runs_csv(
     ``columns`` defaults to :func:`run_columns` of ``records``.
     """
     header = run_columns(records) if columns is None else list(columns)
-    with Path(path).open("w", newline="", encoding="utf-8") as fh:
+    with open_output(Path(path), newline="") as fh:
         writer = csv.writer(fh, lineterminator="\n")
         writer.writerow(header)
         for record in records:

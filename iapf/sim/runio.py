@@ -9,6 +9,7 @@ from typing import Final
 
 import numpy as np
 
+from iapf.core.outfile import open_output, write_output
 from iapf.sim.loop import Trajectory
 from iapf.sim.record import RunRecord, cell_text, summary_json
 
@@ -23,7 +24,7 @@ def write_trajectory_csv(trajectory: Trajectory, path: Path) -> Path:
     """The sampled trajectory, one row per control step, columns :data:`TRAJECTORY_COLUMNS`."""
     tr = trajectory
     data = np.column_stack([tr.t, tr.x, tr.y, tr.theta, tr.v, tr.omega])
-    with Path(path).open("w", newline="", encoding="utf-8") as fh:
+    with open_output(Path(path), newline="") as fh:
         writer = csv.writer(fh, lineterminator="\n")
         writer.writerow(TRAJECTORY_COLUMNS)
         for row in data.tolist():
@@ -34,8 +35,7 @@ def write_trajectory_csv(trajectory: Trajectory, path: Path) -> Path:
 def write_summary_json(record: RunRecord, path: Path) -> Path:
     """``summary.json``: :func:`iapf.sim.record.summary_json` of ``record``."""
     text = json.dumps(summary_json(record), indent=2, allow_nan=False) + "\n"
-    Path(path).write_text(text, encoding="utf-8")
-    return Path(path)
+    return write_output(Path(path), text)
 
 
 def write_run(record: RunRecord, trajectory: Trajectory, out_dir: Path) -> tuple[Path, Path]:

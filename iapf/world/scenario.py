@@ -46,6 +46,7 @@ from iapf.core.errors import FieldValueError, InputFileError
 from iapf.core.planners import IapfParams, TapfParams
 from iapf.world.assets import scenarios_dir
 from iapf.world.bounds import check_obstacle_speeds, check_run_length
+from iapf.world.caps import MAX_NAME_CHARS, MAX_OBSTACLES
 from iapf.world.motion import ObstacleMotion
 from iapf.world.robot import RobotSpec, robot_from_reference
 from iapf.world.scenario_validation import validate_strict
@@ -118,12 +119,12 @@ class Scenario(BaseModel):
     """
 
     model_config = _MODEL_CONFIG
-    name: str = Field(min_length=1)
+    name: str = Field(min_length=1, max_length=MAX_NAME_CHARS)
     problem: str = ""
     description: str = ""
     start: Pose
     goal: Goal
-    obstacles: tuple[Obstacle, ...] = ()
+    obstacles: tuple[Obstacle, ...] = Field((), max_length=MAX_OBSTACLES)
     allow_overlap: bool = False
     robot: RobotSpec = RobotSpec()
     planners: PlannerSettings = PlannerSettings()
