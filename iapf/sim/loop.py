@@ -11,6 +11,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from iapf.core.control import Command, ControllerParams, polar_law
+from iapf.core.errors import IapfError
 from iapf.core.numerics import SCALAR
 from iapf.core.planning import CommandPlanner, ForcePlanner, Planner, Pose
 from iapf.sim.metrics import Metrics, compute_metrics
@@ -91,8 +92,14 @@ def simulate(scenario: Scenario, planner: Planner | str, plant: Plant) -> RunRes
     the command: from the force through the polar law (Eq. 11-14) for
     ``output == "force"``, or from the planner itself, saturated to the controller's
     limits, for ``"command"``; then it steps the plant by one control period. It never
-    runs past ``simulation.time_limit``. A non-finite command from a command planner
-    ends the run with reason ``fault``.
+    runs past ``simulation.time_limit``, and never takes more control steps than that
+    limit holds (counted, so a plant whose clock stalls still ends). A non-finite command
+    from a command planner, a planner or plant that raises (or calls ``sys.exit``), or a
+    non-finite time ends the run with reason ``fault``, the exception in its message.
+
+    The outcome (reached, stuck) is judged on the true pose; the robot acts on the pose
+    its sensing reports, and when the two differ at the end the message gives the
+    sensed distance to the goal beside the true one.
     """
     if isinstance(planner, str):
         planner = make_planner(planner, scenario)
@@ -108,35 +115,55 @@ def simulate(scenario: Scenario, planner: Planner | str, plant: Plant) -> RunRes
     by_force = planner.output == "force"
     force = cast(ForcePlanner, planner).force if by_force else None
     command = None if by_force else cast(CommandPlanner, planner).command
-    state = plant.reset(scenario)
+    try:
+        state = plant.reset(scenario)
+    except (Exception, SystemExit) as exc:  # a plug-in's fault, reported in one line
+        raise PlantFaultError(f"plant {plant.name!r}: reset failed: {_one_line(exc)}") from None
+    max_steps = math.ceil(limits.time_limit / dt) + 1
     v, omega = 0.0, 0.0
     planner_fault: str | None = None
     rows: list[tuple[float, float, float, float, float, float]] = []
     while True:
-        # The robot acts on the pose its sensing reports (the true one by default).
+        # The robot acts on the pose its sensing reports (the true one by default);
+        # the outcome is judged on the true pose.
         x, y, theta = state.sensed or (state.x, state.y, state.theta)
-        rho = math.hypot(goal[0] - x, goal[1] - y)
-        finite = finite_pose(state.x, state.y, state.theta)
+        rho = math.hypot(goal[0] - state.x, goal[1] - state.y)
+        finite = finite_pose(state.x, state.y, state.theta) and math.isfinite(state.t)
+        if len(rows) >= max_steps and planner_fault is None:
+            planner_fault = (
+                f"plant {plant.name!r}: {len(rows)} control steps and its clock at "
+                f"t = {state.t:g} s; its time does not advance"
+            )
         faulted = state.fault is not None or planner_fault is not None
         code = reason_code(faulted, finite, state.contact, rho, state.t, limits, watch, SCALAR)
         if code != RUNNING:
             break
         view = view_at(state.t)
-        if force is not None:
-            fx, fy = force(x, y, goal, view)
-            v, omega = polar_law(x, y, theta, fx, fy, goal, ctrl)
-        else:
-            assert command is not None
-            pose = Pose(x, y, theta, v, omega, state.t)
-            v, omega = _saturated(command(pose, goal, view), ctrl)
-            if not (math.isfinite(v) and math.isfinite(omega)):
-                planner_fault = f"planner {planner.name!r} returned a non-finite command"
-                continue  # the check above ends the run at this sample
+        try:
+            if force is not None:
+                fx, fy = force(x, y, goal, view)
+                v, omega = polar_law(x, y, theta, fx, fy, goal, ctrl)
+            else:
+                assert command is not None
+                pose = Pose(x, y, theta, v, omega, state.t)
+                v, omega = _saturated(command(pose, goal, view), ctrl)
+        except (Exception, SystemExit) as exc:  # a plug-in's fault ends the run, recorded
+            planner_fault = f"planner {planner.name!r} raised {_one_line(exc)}"
+            continue  # the check above ends the run at this sample
+        if command is not None and not (math.isfinite(v) and math.isfinite(omega)):
+            planner_fault = f"planner {planner.name!r} returned a non-finite command"
+            continue
         rows.append((state.t, state.x, state.y, state.theta, v, omega))
         last = Command(v, omega)
-        state = plant.step(last, dt)
+        try:
+            state = plant.step(last, dt)
+        except (Exception, SystemExit) as exc:
+            planner_fault = f"plant {plant.name!r} raised {_one_line(exc)}"
     rows.append((state.t, state.x, state.y, state.theta, 0.0, 0.0))
     reason, message = describe(code, state.t, state.fault or planner_fault, limits)
+    if state.sensed is not None and state.sensed[:2] != (state.x, state.y):
+        sensed_rho = math.hypot(goal[0] - state.sensed[0], goal[1] - state.sensed[1])
+        message += f"; true pose {rho:.3g} m from the goal, sensed {sensed_rho:.3g} m"
     traj = _trajectory(rows, motion)
     metrics = compute_metrics(traj, scenario, reached=reason is Reason.REACHED)
     wall = time.perf_counter() - started
@@ -144,6 +171,16 @@ def simulate(scenario: Scenario, planner: Planner | str, plant: Plant) -> RunRes
     return RunResult(
         scenario.name, planner.name, plant.name, reason, message, traj, metrics, wall, extras
     )
+
+
+class PlantFaultError(IapfError):
+    """A plant that cannot even start a run (its ``reset`` raised), in one line."""
+
+
+def _one_line(exc: BaseException) -> str:
+    """``Type: message`` of ``exc`` on one line, at most 300 characters."""
+    text = " ".join(f"{type(exc).__name__}: {exc}".split())
+    return text if len(text) <= 300 else text[:297] + "..."
 
 
 def _plant_extras(plant: Plant) -> dict[str, float]:
