@@ -87,7 +87,10 @@ def test_odometry_run_reports_its_drift() -> None:
 
     ideal, clean = _en1(pose_source="odometry")
     assert clean.extras["odometry_drift_m"] < 0.10
-    assert judge_agreement(ideal, clean).agrees
+    # the outcome is judged on the true pose: reached exactly when truly within tolerance
+    tolerance = resolve_scenario("EN1").controller.goal_tolerance
+    assert clean.success == (clean.metrics.e_rg_m <= tolerance)
+    assert "sensed" in clean.message
     ideal, noisy = _en1(pose_source="odometry", odometry_noise=0.1)
     assert noisy.extras["odometry_drift_peak_m"] > 0.3
     assert not judge_agreement(ideal, noisy).agrees

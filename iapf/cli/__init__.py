@@ -16,6 +16,7 @@ from collections.abc import Sequence
 from iapf import __version__
 from iapf.cli._parser import Parser, parse
 from iapf.core.errors import IapfError
+from iapf.core.text import visible
 
 #: Exit status after Ctrl-C (128 + SIGINT), as a shell reports it.
 INTERRUPTED = 130
@@ -46,7 +47,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         status: int = args.func(args)
     except IapfError as exc:
-        print(f"iapf: error: {exc}", file=sys.stderr)
+        print(f"iapf: error: {visible(str(exc))}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         # files already written stay; a batch resumes from its store when run again

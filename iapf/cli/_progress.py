@@ -51,6 +51,9 @@ class RunBar:
             disable=self.quiet,
             desc=desc or self.desc,
             dynamic_ncols=True,
+            # the ETA from the mean rate since the start: runs differ in length by 10x,
+            # so tqdm's default moving average swings with the last few
+            smoothing=0.0,
         )
         self._bar.set_postfix(failed=self.failed, refresh=False)
 
@@ -84,6 +87,11 @@ class RunBar:
 T = TypeVar("T")
 
 
+def resumed_desc(name: str, skipped: int) -> str:
+    """The bar's label: ``name``, and how many runs an earlier call already finished."""
+    return f"{name} ({skipped} done before, kept)" if skipped else name
+
+
 def with_progress(
     name: str,
     factory: ExecutorFactory,
@@ -97,7 +105,7 @@ def with_progress(
     bar = RunBar(desc=name, quiet=quiet)
 
     def on_start(todo: int, skipped: int) -> None:
-        bar.start(todo, desc=f"{name} ({skipped} stored)")
+        bar.start(todo, desc=resumed_desc(name, skipped))
 
     def on_record(spec: RunSpec, outcome: RunOutcome) -> None:
         bar.advance(failed=outcome.status == "failed")

@@ -8,7 +8,7 @@ from typing import Any
 
 from iapf.batch.options import check_workers
 from iapf.cli._common import add_force, interrupted, name_list
-from iapf.cli._progress import RunBar
+from iapf.cli._progress import RunBar, resumed_desc
 from iapf.core.errors import IapfError
 from iapf.jobs.config import DEFAULT_PLANNERS, DEFAULT_PLANTS, EvaluateConfig, make_config
 from iapf.jobs.evaluate import evaluate
@@ -19,7 +19,8 @@ from iapf.sim.registry import planner_names, plant_names
 def register(sub: Any) -> None:
     """Add the ``evaluate`` subcommand."""
     p: argparse.ArgumentParser = sub.add_parser(
-        "evaluate", help="run the bundled scenarios with every planner on both plants"
+        "evaluate",
+        help="run the bundled scenarios with every planner on every plant (ideal, Bullet, MuJoCo)",
     )
     p.add_argument("--out", type=Path, default=Path("results"), help="output folder")
     p.add_argument("--planners", type=name_list(planner_names()), default=DEFAULT_PLANNERS)
@@ -32,7 +33,9 @@ def register(sub: Any) -> None:
     p.add_argument("--retry-failed", action="store_true", help="rerun runs stored as failed")
     add_force(p)
     p.add_argument(
-        "--animate", action="store_true", help="animate the IAPF runs, both plants overlaid"
+        "--animate",
+        action="store_true",
+        help="animate the IAPF runs, every plant's robot overlaid and labelled",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_main)
@@ -63,7 +66,7 @@ def _main(args: argparse.Namespace) -> int:
         bar.advance(failed=not record.done or record.reason == "fault")
 
     def on_start(todo: int, skipped: int) -> None:
-        bar.start(todo, desc=f"evaluate ({skipped} stored)" if skipped else "evaluate")
+        bar.start(todo, desc=resumed_desc("evaluate", skipped))
 
     try:
         with bar:

@@ -8,6 +8,7 @@ from typing import Any
 
 from iapf.cli._common import add_force
 from iapf.core.hashing import slug
+from iapf.core.text import visible
 from iapf.jobs.config import RunConfig, make_config
 from iapf.jobs.run import run
 from iapf.sim.registry import planner_names, plant_names
@@ -73,9 +74,11 @@ def _main(args: argparse.Namespace) -> int:
     result = done.result
     m = result.metrics
     print(
-        f"{result.scenario} {result.planner} {result.plant}: {result.reason.value} "
-        f"({result.message}); D_trav {m.d_trav_m:.2f} m, E_rg {m.e_rg_m:.3f} m, "
-        f"D_min {m.d_min_m:.2f} m, clearance {m.clearance_min_m:.2f} m"
+        visible(
+            f"{result.scenario} {result.planner} {result.plant}: {result.reason.value} "
+            f"({result.message}); D_trav {m.d_trav_m:.2f} m, E_rg {m.e_rg_m:.3f} m, "
+            f"D_min {m.d_min_m:.2f} m, clearance {m.clearance_min_m:.2f} m"
+        )
     )
-    print(f"wrote {', '.join(str(f) for f in done.files)}")
+    print(visible(f"wrote {', '.join(str(f) for f in done.files)}"))
     return 1 if args.check and not result.success else 0

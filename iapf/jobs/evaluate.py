@@ -262,7 +262,8 @@ def _animations(
     workers: int,
     planner: str = "iapf",
 ) -> list[Path]:
-    """One animation per scene of ``planner``'s runs, ideal and physics overlaid."""
+    """One animation per scene of ``planner``'s runs, the ideal one and every physics one
+    overlaid."""
     from iapf.report.animation import write_evaluation_animations  # matplotlib on demand
 
     order = {IDEAL_PLANT: 0}
@@ -275,7 +276,7 @@ def _animations(
                 if s.scenario is scene.scenario and s.planner == planner and s.run_hash in results
             ),
             key=lambda r: order.get(r.plant, 1),
-        )[:2]
+        )[:3]  # the ideal robot and its physics twins, each labelled by its plant
         if runs:
             folder = output_dir(out, "animations")
             jobs.append((folder / f"{scene.stem}_{planner}.gif", scene.path, runs))

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from iapf.analysis.agreement import FRECHET_TOLERANCE_M, Agreement, judge_outcomes
 from iapf.analysis.deviation import discrete_frechet, time_aligned_rms
 from iapf.batch.summary import IDEAL_PLANT
+from iapf.report.markdown import cell
 from iapf.sim.loop import RunResult
 from iapf.sim.record import RunRecord
 
@@ -153,7 +154,7 @@ def ideal_vs_physics_markdown(
         assert ma is not None  # pairs are of finished runs
         assert mb is not None
         lines.append(
-            f"| {v.label} | {a.planner} | {v.pair} | {a.reason} \\| {b.reason} "
+            f"| {cell(v.label)} | {cell(a.planner)} | {v.pair} | {a.reason} \\| {b.reason} "
             f"| {_pair(ma.d_trav_m, mb.d_trav_m)} | {_pair(ma.e_rg_m, mb.e_rg_m, 3)} "
             f"| {_pair(ma.d_min_m, mb.d_min_m)} "
             f"| {_pair(ma.time_to_goal_s, mb.time_to_goal_s, 1)} "

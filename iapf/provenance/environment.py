@@ -12,6 +12,7 @@ import importlib.metadata
 import os
 import platform
 import subprocess
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, Final
 
@@ -24,6 +25,12 @@ RECORDED_PACKAGES: Final = (
     "pyyaml",
     "dask",
     "distributed",
+    "mujoco",
+    "scipy",
+    "imageio",
+    "pillow",
+    "jinja2",
+    "tqdm",
 )
 #: Environment variable naming the source commit where there is no checkout (Docker).
 GIT_COMMIT_ENV: Final = "IAPF_GIT_COMMIT"
@@ -49,6 +56,30 @@ def environment() -> dict[str, Any]:
             "platform": platform.platform(),
         },
     }
+
+
+def plugin_packages(job: Mapping[str, Any]) -> dict[str, str]:
+    """The distributions (name: version) of the plug-in planners and plants ``job`` names.
+
+    Built-in names contribute nothing; an unknown or ambiguous name is left out (the job
+    refused it before running).
+    """
+    from iapf.sim.registry import PLANNERS, PLANTS, RegistryError
+
+    config = job.get("config", {}) if isinstance(job, Mapping) else {}
+    found: dict[str, str] = {}
+    for registry, keys in ((PLANNERS, ("planner", "planners")), (PLANTS, ("plant", "plants"))):
+        for key in keys:
+            value = config.get(key, ()) if isinstance(config, Mapping) else ()
+            for name in (value,) if isinstance(value, str) else value:
+                try:
+                    entry = registry.entry(str(name))
+                except RegistryError:
+                    continue
+                dist, _, version = entry.origin.removeprefix("distribution ").rpartition(" ")
+                if entry.origin.startswith("distribution ") and dist:
+                    found[dist] = version
+    return found
 
 
 def sha256_file(path: Path) -> str:

@@ -29,7 +29,7 @@ from typing import Any, Final
 
 from iapf.core.hashing import sha256_hex, sha256_json
 from iapf.core.outfile import write_output
-from iapf.provenance.environment import environment, sha256_file
+from iapf.provenance.environment import environment, plugin_packages, sha256_file
 from iapf.provenance.jsonable import to_jsonable as to_jsonable
 from iapf.provenance.tolerance import DEFAULT_VOLATILE_COLUMNS as DEFAULT_VOLATILE_COLUMNS
 from iapf.provenance.tolerance import ColumnTolerance as ColumnTolerance
@@ -148,10 +148,12 @@ def write_manifest(
     else:
         tol = Tolerance.from_json(tolerance)
     params_json = to_jsonable(dict(parameters), "parameters")
+    env = environment()
+    env["packages"] = {**env["packages"], **plugin_packages(job)}  # plug-ins contributed code
     data: dict[str, Any] = {
         "schema_version": SCHEMA_VERSION,
         "created_utc": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
-        **environment(),
+        **env,
         "job": _job(to_jsonable(dict(job), "job")),
         "scenarios": {
             name: dataclasses.asdict(_scenario_record(name, source))

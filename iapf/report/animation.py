@@ -35,6 +35,7 @@ from iapf.analysis.deviation import time_aligned_deviation
 from iapf.core.outfile import open_binary_output, replacing
 from iapf.core.params import STRICT, param
 from iapf.core.planning import ForcePlanner
+from iapf.report.figures_style import plain, plant_style
 from iapf.report.recorder import CameraFrames
 from iapf.sim.loop import RunResult, Trajectory
 from iapf.sim.registry import make_planner
@@ -43,7 +44,9 @@ from iapf.world.scenario import Scenario
 
 logger = logging.getLogger(__name__)
 
-_STYLE = {"kinematic": ("tab:blue", "ideal (kinematic)"), "bullet": ("tab:orange", "physics")}
+#: Line width of each robot: the ideal one wide and faint under the physics one, so both
+#: show where they coincide.
+_WIDTH = {"kinematic": 3.5}
 _OBSTACLE = "0.35"
 
 
@@ -107,11 +110,16 @@ def _bounds(scenario: Scenario, runs: Sequence[RunResult]) -> tuple[float, float
 
 
 def _robot(ax: Axes, scenario: Scenario, run: RunResult, radius: float) -> _Robot:
-    colour, label = _STYLE.get(run.plant, ("tab:green", run.plant))
-    (trail,) = ax.plot([], [], "-", color=colour, lw=1.5, label=f"{label}: {run.reason.value}")
-    body = Circle((0.0, 0.0), radius, fill=False, ec=colour, lw=1.5)
+    colour, label = plant_style(run.plant)
+    width = _WIDTH.get(run.plant, 1.5)
+    alpha = 0.55 if run.plant in _WIDTH else 1.0
+    style = "-" if run.plant in _WIDTH else "--"
+    (trail,) = ax.plot(
+        [], [], style, color=colour, lw=width, alpha=alpha, label=f"{label}: {run.reason.value}"
+    )
+    body = Circle((0.0, 0.0), radius, fill=False, ec=colour, lw=width, alpha=alpha)
     ax.add_patch(body)
-    (heading,) = ax.plot([], [], "-", color=colour, lw=2.0)
+    (heading,) = ax.plot([], [], "-", color=colour, lw=width + 0.5, alpha=alpha)
     force = FancyArrowPatch(
         (0.0, 0.0), (0.0, 0.0), arrowstyle="-|>", mutation_scale=10, color="tab:red", lw=1.2
     )
@@ -154,7 +162,7 @@ class _Scene:
     ) -> None:
         self.fig = Figure(figsize=(s.width_in, s.height_in), dpi=s.dpi, layout="constrained")
         self.canvas = FigureCanvasAgg(self.fig)
-        pair = len(runs) == 2
+        pair = len(runs) >= 2
         grid = self.fig.add_gridspec(
             2 if pair else 1, 2 if frames is not None else 1, height_ratios=(3, 1) if pair else None
         )
@@ -185,14 +193,15 @@ class _Scene:
         self.map.plot([], [], "-", color="tab:red", label="force direction")
         self.map.legend(loc="upper left", fontsize=7)
         first = runs[0]
-        self.map.set_title(f"{first.scenario} / {first.planner}")
+        self.map.set_title(plain(f"{first.scenario} / {first.planner}"))
         self.clock = self.map.text(0.98, 0.02, "", transform=self.map.transAxes, ha="right")
         self.image: AxesImage | None = None
         self.shot: Text | None = None
         if self.camera is not None:
             assert frames is not None
             self.camera.set_axis_off()
-            self.camera.set_title("PyBullet camera", fontsize=9)
+            camera_plant = plant_style(runs[-1].plant)[1].removeprefix("physics ").strip("()")
+            self.camera.set_title(f"{camera_plant} camera (the simulated robot)", fontsize=9)
             self.image = self.camera.imshow(frames.images[0], interpolation="nearest")
             # The camera's own instant: its frames are fewer than the map's.
             self.shot = self.camera.text(
@@ -204,9 +213,13 @@ class _Scene:
             self._deviation(self.fig.add_subplot(grid[1, :]), runs)
 
     def _deviation(self, ax: Axes, runs: Sequence[RunResult]) -> None:
-        a, b = (r.trajectory for r in runs)
-        t, gap = time_aligned_deviation(a.t, a.xy, b.t, b.xy)
-        ax.plot(t, gap, color="tab:purple", lw=1.2)
+        a = runs[0].trajectory  # the ideal run; each physics run against it
+        for run in runs[1:]:
+            b = run.trajectory
+            t, gap = time_aligned_deviation(a.t, a.xy, b.t, b.xy)
+            colour, label = plant_style(run.plant)
+            ax.plot(t, gap, color=colour, lw=1.2, label=label)
+        ax.legend(loc="upper left", fontsize=7)
         ax.set_xlabel("t [s]")
         ax.set_ylabel("|q_physics − q_ideal| [m]", fontsize=8)
         ax.grid(True, lw=0.4, alpha=0.5)
@@ -257,15 +270,16 @@ def render_frames(
     frames: CameraFrames | None = None,
     settings: AnimationSettings | None = None,
 ) -> NDArray[np.uint8]:
-    """Every frame of the animation of ``runs`` (one run, or ideal then physics).
+    """Every frame of the animation of ``runs`` (one run, or ideal then the physics runs).
 
     Parameters
     ----------
     scenario
         The scenario the runs share (obstacles, goal, robot footprint).
     runs
-        One run, or two runs of the same scenario and planner on different plants:
-        both robots are drawn and their deviation over time goes beneath.
+        One run, or up to three runs of the same scenario and planner on different
+        plants, the ideal one first: every robot is drawn, each labelled by its plant,
+        and each physics run's deviation from the ideal one over time goes beneath.
     frames
         Camera frames of the physics run, drawn beside the map.
     settings
@@ -277,8 +291,8 @@ def render_frames(
         Shape (F, H, W, 3) with F <= ``settings.max_frames``.
     """
     s = settings or AnimationSettings()
-    if not 1 <= len(runs) <= 2:
-        raise ValueError(f"an animation draws one or two runs, got {len(runs)}")
+    if not 1 <= len(runs) <= 3:
+        raise ValueError(f"an animation draws one to three runs, got {len(runs)}")
     scene = _Scene(scenario, runs, frames, s)
     return np.stack([scene.draw(float(t)) for t in frame_times(runs, s.max_frames)])
 

@@ -25,7 +25,14 @@ from matplotlib.patches import Circle
 
 from iapf.analysis.minima import Bounds, scene_bounds
 from iapf.report.figures_field import field_map, field_map_figure
-from iapf.report.figures_style import DPI, OBSTACLE_COLOUR, new_figure, planner_style, save_png
+from iapf.report.figures_style import (
+    DPI,
+    OBSTACLE_COLOUR,
+    new_figure,
+    plain,
+    planner_style,
+    save_png,
+)
 from iapf.sim.loop import RunResult
 from iapf.world.scenario import Scenario, resolve_scenario
 
@@ -162,7 +169,7 @@ def _figure4_panel(
     ax.set_ylim(bounds[2], bounds[3])
     ax.set_aspect("equal", adjustable="box")
     title = f"{name} ({scenario.problem})" if scenario.problem else name
-    ax.set_title(title, fontsize=9)
+    ax.set_title(plain(title), fontsize=9)
     ax.tick_params(labelsize=7)
     ax.set_xlabel("x [m]", fontsize=7)
     ax.set_ylabel("y [m]", fontsize=7)

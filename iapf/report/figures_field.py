@@ -17,7 +17,14 @@ from matplotlib.patches import Circle
 
 from iapf.analysis.minima import MinimaReport, field_grid, scene_minima
 from iapf.analysis.stationary_search import field_planner
-from iapf.report.figures_style import DPI, OBSTACLE_COLOUR, new_figure, planner_style, save_png
+from iapf.report.figures_style import (
+    DPI,
+    OBSTACLE_COLOUR,
+    new_figure,
+    plain,
+    planner_style,
+    save_png,
+)
 from iapf.world.scenario import Scenario
 
 
@@ -154,7 +161,9 @@ def field_map_figure(
     ax.set_ylabel("y [m]", fontsize=8)
     ax.tick_params(labelsize=7)
     _, name = planner_style(planner.name, 0)
-    ax.set_title(f"{scenario.name}: {name} potential and force direction, t = {t:g} s", fontsize=9)
+    ax.set_title(
+        plain(f"{scenario.name}: {name} potential and force direction, t = {t:g} s"), fontsize=9
+    )
     handles, labels = ax.get_legend_handles_labels()
     # The white influence circle would vanish on the legend's white: a grey dash instead.
     handles = [

@@ -11,6 +11,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from iapf.core.outfile import open_binary_output
+from iapf.core.text import visible
 
 #: Default resolution of saved figures [dots per inch].
 DPI = 120
@@ -26,6 +27,28 @@ PLANNER_STYLE: Mapping[str, tuple[str, str]] = MappingProxyType(
 _EXTRA_COLOURS = ("tab:purple", "tab:orange", "tab:brown", "tab:pink", "tab:olive", "tab:cyan")
 
 OBSTACLE_COLOUR = "0.35"
+
+#: Colour and legend label per plant, so every figure names the plant that made a path;
+#: another plant (a plug-in) gets :func:`plant_style`'s fallback.
+PLANT_STYLE: Mapping[str, tuple[str, str]] = MappingProxyType(
+    {
+        "kinematic": ("tab:blue", "ideal (kinematic)"),
+        "bullet": ("tab:orange", "physics (PyBullet)"),
+        "mujoco": ("tab:green", "physics (MuJoCo)"),
+    }
+)
+
+
+def plant_style(plant: str) -> tuple[str, str]:
+    """Colour and legend label of ``plant`` (:data:`PLANT_STYLE`, else purple and its name)."""
+    return PLANT_STYLE.get(plant, ("tab:purple", f"physics ({plain(plant)})"))
+
+
+def plain(text: str) -> str:
+    """``text`` shown as written (controls made visible, :func:`iapf.core.text.visible`):
+    a ``$`` would start matplotlib's mathtext (and a name
+    such as ``a $\\bad{$ b`` would fail to draw), so each is escaped."""
+    return visible(text).replace("$", r"\$")
 
 
 def planner_style(planner: str, index: int) -> tuple[str, str]:

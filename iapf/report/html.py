@@ -23,6 +23,7 @@ from urllib.parse import quote
 from jinja2 import Environment, PackageLoader, select_autoescape
 
 from iapf.core.outfile import write_output
+from iapf.core.text import visible
 from iapf.report import markdown
 
 INDEX = "index.html"
@@ -317,4 +318,4 @@ def render_index(folder: Path) -> str:
 
 def write_index(folder: Path) -> Path:
     """Write ``folder/index.html`` from the files in ``folder`` and return its path."""
-    return write_output(folder / INDEX, render_index(folder))
+    return write_output(folder / INDEX, visible(render_index(folder)))

@@ -106,3 +106,8 @@ def code_spans(text: str) -> list[tuple[str, bool]]:
     """``text`` cut into (piece, is_code) around backtick code spans."""
     parts = re.split(r"(`[^`]*`)", text)
     return [(p[1:-1], True) if p.startswith("`") else (p, False) for p in parts if p]
+
+
+def cell(text: str) -> str:
+    """``text`` as one pipe-table cell: on one line, each ``|`` escaped (``\\|``)."""
+    return " ".join(str(text).split()).replace("|", "\\|")

@@ -20,6 +20,7 @@ from matplotlib.patches import Circle
 
 from iapf.analysis.deviation import compare_runs, time_aligned_deviation
 from iapf.core.outfile import open_binary_output
+from iapf.report.figures_style import plain, plant_style
 from iapf.sim.loop import RunResult
 from iapf.world.scenario import Scenario, resolve_scenario
 
@@ -27,8 +28,6 @@ logger = logging.getLogger(__name__)
 
 #: Resolution of saved figures [dots per inch].
 DPI = 120
-_IDEAL = ("tab:blue", "ideal (kinematic)")
-_PHYSICS = ("tab:orange", "physics (PyBullet)")
 _OBSTACLE = "0.35"
 
 
@@ -73,7 +72,10 @@ def overlay_figure_obj(
     _draw_obstacles(paths, ideal, None if known is None else [o.radius for o in known.obstacles])
     # The ideal path wide and under, the physics path thin and dashed on top: where
     # they coincide (most of the way) both stay visible.
-    styles = ((ideal, _IDEAL, "ideal", 3.0, "-"), (physics, _PHYSICS, "physics", 1.2, "--"))
+    styles = (
+        (ideal, plant_style(ideal.plant), "ideal", 3.0, "-"),
+        (physics, plant_style(physics.plant), "physics", 1.2, "--"),
+    )
     for run, (colour, label), gid, width, dash in styles:
         xy = run.trajectory.xy
         text = f"{label}: {run.reason.value}"
@@ -87,7 +89,7 @@ def overlay_figure_obj(
     paths.set_ylabel("y [m]")
     paths.legend(loc="best", fontsize=7)
     diff = compare_runs(ideal, physics)
-    paths.set_title(f"{ideal.scenario} / {ideal.planner}: Fréchet {diff.frechet_m:.3f} m")
+    paths.set_title(plain(f"{ideal.scenario} / {ideal.planner}: Fréchet {diff.frechet_m:.3f} m"))
     t, gap = time_aligned_deviation(
         ideal.trajectory.t, ideal.trajectory.xy, physics.trajectory.t, physics.trajectory.xy
     )

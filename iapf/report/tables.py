@@ -10,6 +10,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from importlib import resources
 
+from iapf.report import markdown
 from iapf.sim.metrics import Metrics
 from iapf.sim.record import RunRecord
 
@@ -91,7 +92,8 @@ def table2_markdown(
         "",
     ]
     for planner in planners:
-        lines += [f"## {planner}", "", "| criterion | " + " | ".join(envs) + " |"]
+        header = " | ".join(markdown.cell(e) for e in envs)
+        lines += [f"## {planner}", "", "| criterion | " + header + " |"]
         lines.append("|---|" + "---|" * len(envs))
         rows: dict[str, list[str]] = {"GR": [], "D_trav (m)": [], "E_rg (m)": [], "D_min (m)": []}
         for env in envs:

@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import Any, Final, Literal
 
 from iapf.core.outfile import open_output
+from iapf.core.text import spreadsheet_safe
 from iapf.sim.loop import RunResult, Trajectory
 from iapf.sim.metrics import Metrics
 from iapf.sim.termination import Reason
@@ -233,7 +234,7 @@ def cell_text(value: Cell, fmt: str | None = None) -> str:
         if math.isinf(value):
             return "inf" if value > 0 else "-inf"
         return repr(value) if fmt is None else format(value, fmt)
-    return str(value)
+    return spreadsheet_safe(str(value))
 
 
 def json_value(value: Any) -> Any:

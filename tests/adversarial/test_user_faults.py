@@ -167,3 +167,149 @@ def test_help_shows_defaults_and_no_markup() -> None:
     assert "(default: kinematic)" in run
     batch = iapf(["batch", "--help"]).stdout
     assert "``" not in batch
+
+
+# -- item 13: every distribution that contributed code is in the manifest -----------------
+
+
+def test_the_manifest_names_mujoco_and_the_plugin_distribution(tmp_path: Path) -> None:
+    site = plugin_site(
+        tmp_path / "site", "toy-cmd", "toy_cmd", TOY_COMMAND_PLANNER, "straight = toy_cmd:make"
+    )
+    out = tmp_path / "r"
+    done = iapf(
+        ["run", "EN1", "--planner", "straight", "--out", str(out)], env={"PYTHONPATH": str(site)}
+    )
+    assert done.returncode == 0, done.stderr
+    packages = json.loads((out / "manifest.json").read_text(encoding="utf-8"))["packages"]
+    assert packages["toy-cmd"] == "1.0"
+    assert "mujoco" in packages
+    # a run of a built-in planner names no plug-in
+    assert iapf(["run", "EN1", "--out", str(tmp_path / "b")]).returncode == 0
+    plain = json.loads((tmp_path / "b" / "manifest.json").read_text(encoding="utf-8"))["packages"]
+    assert "toy-cmd" not in plain
+
+
+# -- item 6: names matplotlib would read as mathtext ---------------------------------------
+
+MATHTEXT_NAME = "a $\\\\bad{$ b"
+
+
+def _short_scene(path: Path, name: str) -> Path:
+    path.write_text(
+        f"name: {json.dumps(name)}\nstart: {{x: 0.0, y: 0.0, theta: 0.0}}\n"
+        "goal: {x: 2.0, y: 0.0}\nobstacles:\n  - {centre: [1.0, 1.0], radius: 0.3}\n"
+        "robot: diffbot\n",
+        encoding="utf-8",
+    )
+    return path
+
+
+def test_a_mathtext_name_draws_in_field_and_evaluate(tmp_path: Path) -> None:
+    scene = _short_scene(tmp_path / "dollar.yaml", MATHTEXT_NAME)
+    field = iapf(["field", str(scene), "--out", str(tmp_path / "f")])
+    assert field.returncode == 0, field.stderr
+    evaluate = iapf(
+        [
+            *("evaluate", "--scenario", str(scene), "--planners", "iapf", "--plants", "kinematic"),
+            *("--workers", "0", "--quiet", "--out", str(tmp_path / "e")),
+        ]
+    )
+    assert evaluate.returncode == 0, evaluate.stderr
+    assert (tmp_path / "e" / "index.html").is_file()
+
+
+# -- item 11: figures labelled by the plant that made them --------------------------------
+
+
+@pytest.mark.slow
+@pytest.mark.mujoco
+def test_a_mujoco_overlay_and_animation_are_made_and_labelled(tmp_path: Path) -> None:
+    pytest.importorskip("mujoco")
+    scene = _short_scene(tmp_path / "short.yaml", "short")
+    out = tmp_path / "e"
+    done = iapf(
+        [
+            *("evaluate", "--scenario", str(scene), "--planners", "iapf", "--plants"),
+            *("kinematic,mujoco", "--workers", "0", "--quiet", "--animate", "--out", str(out)),
+        ]
+    )
+    assert done.returncode == 0, done.stderr
+    assert list((out / "figures").glob("overlay_*_mujoco.png"))
+    assert list((out / "animations").glob("*.gif"))
+
+
+def test_overlay_and_animation_legends_name_every_plant(tmp_path: Path) -> None:
+    import dataclasses
+
+    from iapf.report.animation import AnimationSettings, _Scene
+    from iapf.report.overlay import overlay_figure_obj
+    from iapf.sim.loop import simulate
+    from iapf.sim.plant import KinematicPlant
+    from iapf.world.scenario import load_scenario
+
+    scene = load_scenario(_short_scene(tmp_path / "short.yaml", "short"))
+    ideal = simulate(scene, "iapf", KinematicPlant())
+    twins = [dataclasses.replace(ideal, plant=p) for p in ("bullet", "mujoco")]
+    for twin, label in zip(twins, ("physics (PyBullet)", "physics (MuJoCo)"), strict=True):
+        fig = overlay_figure_obj(ideal, twin, scene)
+        texts = [
+            t.get_text() for ax in fig.axes if ax.get_legend() for t in ax.get_legend().get_texts()
+        ]
+        assert label in texts
+        assert "ideal (kinematic)" in texts
+    drawn = _Scene(scene, [ideal, *twins], None, AnimationSettings())
+    legend = [t.get_text() for t in drawn.map.get_legend().get_texts()]
+    assert any(t.startswith("ideal (kinematic)") for t in legend)
+    assert any(t.startswith("physics (PyBullet)") for t in legend)
+    assert any(t.startswith("physics (MuJoCo)") for t in legend)
+
+
+# -- item 4: names that are formulas, table breakers, terminal escapes, bidi overrides -----
+
+EVIL_NAME = '=HYPERLINK(\\"http://x.invalid\\")|b\\e[31mred\\u202Eevil'
+
+
+def test_a_hostile_name_is_neutralised_in_every_output(tmp_path: Path) -> None:
+    scene = tmp_path / "evil.yaml"
+    scene.write_text(
+        f'name: "{EVIL_NAME}"\nstart: {{x: 0.0, y: 0.0, theta: 0.0}}\ngoal: {{x: 2.0, y: 0.0}}\n'
+        "obstacles:\n  - {centre: [1.0, 1.0], radius: 0.3}\nrobot: diffbot\n",
+        encoding="utf-8",
+    )
+    out = tmp_path / "e"
+    done = iapf(
+        [
+            *("evaluate", "--scenario", str(scene), "--planners", "iapf", "--plants", "kinematic"),
+            *("--workers", "0", "--quiet", "--out", str(out)),
+        ]
+    )
+    assert done.returncode == 0, done.stderr
+    assert "Warning" not in done.stderr  # no glyph of an escape character drawn
+    rows = (out / "runs.csv").read_text(encoding="utf-8").splitlines()
+    assert rows[1].startswith("\"'=HYPERLINK(")  # text, not a formula
+    table = (out / "table2.md").read_text(encoding="utf-8")
+    header = next(line for line in table.splitlines() if line.startswith("| criterion"))
+    assert ")\\|b" in header  # the name's bar is escaped: one column, not two
+    page = (out / "index.html").read_text(encoding="utf-8")
+    assert "\u202e" not in page
+    assert "\x1b" not in page
+    assert "U+202E" in page
+    ran = iapf(["run", str(scene), "--out", str(tmp_path / "r")])
+    assert ran.returncode == 0, ran.stderr
+    assert "\x1b" not in ran.stdout
+    assert "\u202e" not in ran.stdout
+
+
+# -- item 14: PyBullet's banner stays out of the workers' output --------------------------
+
+
+@pytest.mark.slow
+@pytest.mark.physics
+def test_bullet_workers_print_no_banner(tmp_path: Path) -> None:
+    pytest.importorskip("pybullet")
+    args = ["batch", "--random", "2", "--plants", "bullet", "--planners", "iapf"]
+    done = iapf([*args, "--workers", "2", "--quiet", "--out", str(tmp_path / "b")])
+    assert done.returncode == 0, done.stderr
+    # the main process may import PyBullet once, before any bar; no worker prints it
+    assert done.stderr.count("pybullet build time") <= 1, done.stderr
