@@ -260,7 +260,9 @@ class RunStore(Closing):
         Metric values come back as floats (NaN for missing), ``reached``/``collided`` as
         bool, ``overrides`` as a dict.
         """
-        rows = [self._decode(r) for r in self._db.execute("SELECT * FROM runs")]
+        rows = [
+            self._decode(r, self.root / DB_NAME) for r in self._db.execute("SELECT * FROM runs")
+        ]
         if hashes is not None:
             wanted = set(hashes)
             rows = [r for r in rows if r["run_hash"] in wanted]
@@ -268,10 +270,18 @@ class RunStore(Closing):
         return rows
 
     @staticmethod
-    def _decode(row: sqlite3.Row) -> dict[str, Any]:
+    def _decode(row: sqlite3.Row, db: Path) -> dict[str, Any]:
         out = dict(row)
-        out["overrides"] = json.loads(out["overrides"])
-        out["extras"] = {k: float_from_json(v) for k, v in json.loads(out["extras"]).items()}
+        try:
+            out["overrides"] = dict(json.loads(out["overrides"]))
+            extras = dict(json.loads(out["extras"]))
+            out["extras"] = {str(k): float_from_json(v) for k, v in extras.items()}
+        except (TypeError, ValueError, RecursionError):
+            raise StoreError(
+                f"{db}: run {str(out.get('run_hash'))[:12]}: its overrides or extras are not "
+                "the JSON the store writes; the store was edited or is damaged (remove that "
+                "run's row, or the folder, and run again)"
+            ) from None
         for c in _NUMERIC_COLUMNS:
             out[c] = float_from_sql(out[c])
         for c in ("reached", "collided"):

@@ -19,6 +19,7 @@ from typing import Any
 
 from iapf.analysis.minima import CriticalPoint, scene_minima
 from iapf.core.errors import IapfError
+from iapf.provenance.outdir import check_out
 from iapf.sim.registry import planner_names
 from iapf.world.scenario import resolve_scenario
 
@@ -89,6 +90,7 @@ def _main(args: argparse.Namespace) -> int:
         raise IapfError(f"--resolution must be a finite step > 0 m, got {args.resolution}")
     if args.margin is not None and (not math.isfinite(args.margin) or args.margin < 0.0):
         raise IapfError(f"--margin must be a finite distance >= 0 m, got {args.margin}")
+    out = check_out(Path(args.out))  # refuses a file; says where the figure went
     scenario = resolve_scenario(args.scenario)
     report = scene_minima(
         scenario, args.planner, t=args.time, resolution=args.resolution, margin=args.margin
@@ -96,7 +98,7 @@ def _main(args: argparse.Namespace) -> int:
     figure = field_map(
         scenario,
         args.planner,
-        Path(args.out) / figure_name(scenario.name, args.planner),
+        out / figure_name(scenario.name, args.planner),
         t=args.time,
         minima=report,
     )

@@ -190,11 +190,17 @@ def read_manifest(path: Path) -> Manifest:
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise ManifestError(f"{path}: not a readable JSON manifest: {exc}") from exc
+        raise ManifestError(f"{path}: not a readable JSON manifest: {exc}") from None
+    except RecursionError:
+        raise ManifestError(f"{path}: not a manifest: nested too deep to read") from None
     try:
         return _parse_manifest(data)
     except ManifestError as exc:
-        raise ManifestError(f"{path}: {exc}") from exc
+        raise ManifestError(f"{path}: {exc}") from None
+    except (OverflowError, RecursionError, TypeError, ValueError) as exc:
+        # a number too large for a float, a value nested too deep, a value of no known kind
+        kind = type(exc).__name__
+        raise ManifestError(f"{path}: a value it records cannot be used ({kind})") from None
 
 
 def hash_result_files(out_dir: Path) -> dict[str, FileRecord]:

@@ -313,3 +313,72 @@ def test_bullet_workers_print_no_banner(tmp_path: Path) -> None:
     assert done.returncode == 0, done.stderr
     # the main process may import PyBullet once, before any bar; no worker prints it
     assert done.stderr.count("pybullet build time") <= 1, done.stderr
+
+
+# -- item 9: one line and exit 2 where a traceback was -------------------------------------
+
+
+def test_field_refuses_an_out_that_is_a_file(tmp_path: Path) -> None:
+    (tmp_path / "afile").write_text("x", encoding="utf-8")
+    done = iapf(["field", "EN1", "--out", str(tmp_path / "afile")])
+    assert done.returncode == 2
+    assert "exists and is not a folder" in one_line(done)
+
+
+@pytest.mark.parametrize("tamper", ["huge tolerance", "deep nesting"])
+def test_reproduce_refuses_an_unusable_manifest_value_in_one_line(
+    tmp_path: Path, tamper: str
+) -> None:
+    out = tmp_path / "run"
+    assert iapf(["run", "EN1", "--out", str(out)]).returncode == 0
+    path = out / "manifest.json"
+    if tamper == "huge tolerance":
+        manifest = json.loads(path.read_text(encoding="utf-8"))
+        manifest["tolerance"] = {"columns": {"d_trav_m": {"abs": 10**400}}}
+        path.write_text(json.dumps(manifest), encoding="utf-8")
+    else:
+        text = path.read_text(encoding="utf-8").rstrip().removesuffix("}")
+        path.write_text(text + ', "deep": ' + "[" * 200_000 + "]" * 200_000 + "}", "utf-8")
+    done = iapf(["reproduce", str(out), "--out", str(tmp_path / "again")])
+    assert done.returncode == 2
+    assert "manifest.json" in one_line(done)
+
+
+def test_a_damaged_store_row_is_refused_in_one_line(tmp_path: Path) -> None:
+    import sqlite3
+
+    out = tmp_path / "b"
+    args = ["batch", "--random", "1", "--plants", "kinematic", "--planners", "iapf"]
+    args += ["--workers", "0", "--quiet", "--out", str(out)]
+    assert iapf(args).returncode == 0
+    with sqlite3.connect(out / "runs.sqlite") as db:
+        db.execute("UPDATE runs SET extras = '{not json'")
+    done = iapf(args)
+    assert done.returncode == 2
+    assert "runs.sqlite" in one_line(done)
+
+
+def test_a_file_where_the_trajectories_folder_goes_is_refused(tmp_path: Path) -> None:
+    out = tmp_path / "b"
+    args = ["batch", "--random", "1", "--plants", "kinematic", "--planners", "iapf"]
+    args += ["--workers", "0", "--quiet", "--out", str(out)]
+    assert iapf(args).returncode == 0
+    import shutil
+
+    shutil.rmtree(out / "trajectories")
+    (out / "trajectories").write_text("in the way", encoding="utf-8")
+    (out / "runs.sqlite").unlink()
+    done = iapf(args)
+    assert done.returncode == 2
+    assert "trajectories: is not a folder" in one_line(done)
+
+
+def test_a_huge_goal_exponent_is_refused_in_one_line(tmp_path: Path) -> None:
+    scene = tmp_path / "n.yaml"
+    scene.write_text(
+        "name: n\nstart: {x: 0.0, y: 0.0}\ngoal: {x: 2.0, y: 0.0}\nplanners: {iapf: {n: 1.0e6}}\n",
+        encoding="utf-8",
+    )
+    done = iapf(["run", str(scene), "--out", str(tmp_path / "r")])
+    assert done.returncode == 2
+    assert "planners.iapf.n" in one_line(done)
