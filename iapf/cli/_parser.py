@@ -15,6 +15,7 @@ import sys
 from collections.abc import Iterable, Sequence
 from typing import Any, NoReturn
 
+_ROLE = re.compile(r":\w+:`~?([^`]*)`")
 _CHOICE = re.compile(r"invalid choice: '([^']*)' \(choose from (.*)\)")
 
 
@@ -43,7 +44,8 @@ class Parser(argparse.ArgumentParser):
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         kwargs.setdefault("formatter_class", _Formatter)
         if isinstance(kwargs.get("description"), str):  # a module docstring: no reST markup
-            kwargs["description"] = kwargs["description"].replace("``", "").replace("::", ":")
+            text = _ROLE.sub(r"\1", kwargs["description"])
+            kwargs["description"] = text.replace("``", "").replace("::", ":")
         super().__init__(*args, **kwargs)
 
     def error(self, message: str) -> NoReturn:

@@ -26,12 +26,24 @@ from iapf.sim.registry import planner_names, plant_names
 def register(sub: Any) -> None:
     """Add the ``study`` subcommand."""
     p: argparse.ArgumentParser = sub.add_parser(
-        "study", help="robustness study: every planner on random scenes, both plants"
+        "study",
+        help="robustness study: every planner on random solvable scenes, on each plant",
+        description=__doc__,
     )
     p.add_argument("--out", type=Path, required=True, help="output folder (and run store)")
     p.add_argument("--seed", type=int, default=StudyConfig().seed, help="scene seed (default 2000)")
-    p.add_argument("--scenes-per-count", type=int, default=StudyConfig().scenes_per_count)
-    p.add_argument("--max-obstacles", type=int, default=StudyConfig().max_obstacles)
+    p.add_argument(
+        "--scenes-per-count",
+        type=int,
+        default=StudyConfig().scenes_per_count,
+        help="random solvable scenes for each obstacle count",
+    )
+    p.add_argument(
+        "--max-obstacles",
+        type=int,
+        default=StudyConfig().max_obstacles,
+        help="obstacle counts 1..N are studied",
+    )
     p.add_argument(
         "--planners",
         type=name_list(planner_names()),

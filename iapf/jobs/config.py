@@ -20,6 +20,7 @@ from iapf.batch.scenes import SceneConfig
 from iapf.batch.study import StudyConfig
 from iapf.core.errors import IapfError
 from iapf.jobs.envelope_grid import AXES, ENVS, PLANNERS
+from iapf.sim import registry
 from iapf.sim.registry import planner_names, plant_names
 from iapf.world.caps import (
     MAX_OBSTACLES,
@@ -104,12 +105,18 @@ class _PlannersAndPlants(BaseModel):
     @field_validator("planners", check_fields=False)
     @classmethod
     def _planners(cls, value: tuple[str, ...]) -> tuple[str, ...]:
-        return _known(value, planner_names(), "planner")
+        names = _known(value, planner_names(), "planner")
+        for name in names:  # a broken or clashing plug-in is refused before any run
+            registry.PLANNERS.factory(name)
+        return names
 
     @field_validator("plants", check_fields=False)
     @classmethod
     def _plants(cls, value: tuple[str, ...]) -> tuple[str, ...]:
-        return _known(value, plant_names(), "plant")
+        names = _known(value, plant_names(), "plant")
+        for name in names:  # a clashing name is refused (the engine is imported later)
+            registry.PLANTS.require(name)
+        return names
 
 
 class EvaluateConfig(_PlannersAndPlants):

@@ -167,6 +167,9 @@ def test_help_shows_defaults_and_no_markup() -> None:
     assert "(default: kinematic)" in run
     batch = iapf(["batch", "--help"]).stdout
     assert "``" not in batch
+    study = iapf(["study", "--help"]).stdout
+    assert ":mod:" not in study
+    assert "random solvable scenes for each obstacle count" in study
 
 
 # -- item 13: every distribution that contributed code is in the manifest -----------------
@@ -382,3 +385,23 @@ def test_a_huge_goal_exponent_is_refused_in_one_line(tmp_path: Path) -> None:
     done = iapf(["run", str(scene), "--out", str(tmp_path / "r")])
     assert done.returncode == 2
     assert "planners.iapf.n" in one_line(done)
+
+
+# -- item 8: a broken or clashing plug-in stops a study before it runs --------------------
+
+
+@pytest.mark.parametrize(
+    ("point", "fragment"),
+    [("dwa = no_such_module:make", "claimed 2 times"), ("toy = no_such_module:make", "'toy'")],
+)
+def test_a_study_with_a_broken_or_clashing_plugin_is_refused(
+    tmp_path: Path, point: str, fragment: str
+) -> None:
+    site = plugin_site(tmp_path / "site", "clash", "unused_module", "", point)
+    args = ["study", "--out", str(tmp_path / "s"), "--scenes-per-count", "1"]
+    done = iapf(
+        [*args, "--max-obstacles", "1", "--plants", "kinematic"], env={"PYTHONPATH": str(site)}
+    )
+    assert done.returncode == 2
+    assert fragment in one_line(done)
+    assert not (tmp_path / "s" / "runs.sqlite").exists()  # nothing ran
