@@ -289,7 +289,7 @@ def page_context(folder: Path) -> dict[str, Any]:
         "kind": kind,
         "manifest": manifest,
         "manifest_json": json.dumps(manifest, indent=2, sort_keys=True) if manifest else "",
-        "job_config": json.dumps(job.get("config", {}), sort_keys=True) if job else "",
+        "job_config": config_rows(job.get("config", {})) if job else [],
         "documents": docs,
         "tables": tables,
         "figures": figures,
@@ -309,6 +309,26 @@ def _environment() -> Environment:
         trim_blocks=True,
         lstrip_blocks=True,
     )
+
+
+def config_rows(config: Any) -> list[tuple[str, str]]:
+    """A job's configuration as (setting, value) rows: nested settings dotted, lists
+    joined by commas, other values as JSON."""
+    rows: list[tuple[str, str]] = []
+
+    def walk(prefix: str, value: Any) -> None:
+        if isinstance(value, dict) and value:
+            for key in sorted(value):
+                walk(f"{prefix}.{key}" if prefix else str(key), value[key])
+        elif isinstance(value, list | tuple):
+            rows.append((prefix, ", ".join(str(v) for v in value) if value else "(none)"))
+        elif isinstance(value, str):
+            rows.append((prefix, value))
+        else:
+            rows.append((prefix, json.dumps(value)))
+
+    walk("", config if isinstance(config, dict) else {"config": config})
+    return rows
 
 
 def render_index(folder: Path) -> str:

@@ -1,8 +1,9 @@
 """The small Markdown subset the package's own tables use, parsed into blocks.
 
-Headings (``#``), paragraphs, pipe tables (``\\|`` inside a cell is a literal bar) and
-inline code spans. The result is plain data for the HTML template, which escapes
-every piece of text: nothing in a Markdown file reaches the page as markup.
+Headings (``#``), paragraphs, bulleted lists (lines starting ``- ``), pipe tables
+(``\\|`` inside a cell is a literal bar) and inline code spans. The result is plain data
+for the HTML template, which escapes every piece of text: nothing in a Markdown file
+reaches the page as markup.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ _RULE = re.compile(r"^\|?\s*:?-{3,}:?\s*(\|\s*:?-{3,}:?\s*)*\|?\s*$")
 
 @dataclass
 class Block:
-    """One block: ``kind`` is ``"heading"``, ``"paragraph"`` or ``"table"``.
+    """One block: ``kind`` is ``"heading"``, ``"paragraph"``, ``"list"`` or ``"table"``.
 
     Attributes
     ----------
@@ -26,6 +27,8 @@ class Block:
         Heading level (1-6); 0 for other blocks.
     text
         Heading or paragraph text.
+    items
+        A list's items.
     header, rows
         Table cells (header row and body rows).
     """
@@ -33,6 +36,7 @@ class Block:
     kind: str
     level: int = 0
     text: str = ""
+    items: list[str] = field(default_factory=list)
     header: list[str] = field(default_factory=list)
     rows: list[list[str]] = field(default_factory=list)
 
@@ -79,7 +83,16 @@ def parse(text: str) -> list[Block]:
                 i += 1
             blocks.append(table)
             continue
+        elif line.lstrip().startswith("- "):
+            flush()
+            if not (blocks and blocks[-1].kind == "list"):
+                blocks.append(Block("list"))
+            blocks[-1].items.append(line.strip()[2:].strip())
         elif line.strip():
+            if blocks and blocks[-1].kind == "list" and not paragraph and line.startswith("  "):
+                blocks[-1].items[-1] += " " + line.strip()  # an item's continued line
+                i += 1
+                continue
             paragraph.append(line.strip())
         else:
             flush()

@@ -405,3 +405,33 @@ def test_a_study_with_a_broken_or_clashing_plugin_is_refused(
     assert done.returncode == 2
     assert fragment in one_line(done)
     assert not (tmp_path / "s" / "runs.sqlite").exists()  # nothing ran
+
+
+# -- item 16: the page lists disagreements as a list, the configuration as a table ---------
+
+
+def test_the_page_shows_the_configuration_as_a_table(tmp_path: Path) -> None:
+    out = tmp_path / "e"
+    done = iapf(
+        [
+            *("evaluate", "--scenario", str(EN1), "--planners", "iapf", "--plants", "kinematic"),
+            *("--workers", "0", "--quiet", "--no-figures", "--out", str(out)),
+        ]
+    )
+    assert done.returncode == 0, done.stderr
+    page = (out / "index.html").read_text(encoding="utf-8")
+    assert "<td><code>planners</code></td><td>iapf</td>" in page
+    assert '{"animate"' not in page  # no raw JSON of the configuration
+
+
+def test_the_page_lists_each_disagreement_as_an_item(tmp_path: Path) -> None:
+    from iapf.report.html import render_index
+
+    (tmp_path / "ideal_vs_physics.md").write_text(
+        "# Ideal vs physics\n\n## Pairs that disagree (2 of 4)\n\n"
+        "- EN4 tapf kinematic-bullet: outcomes differ\n- EN5 tapf bullet-mujoco: Fréchet 4 m\n",
+        encoding="utf-8",
+    )
+    page = render_index(tmp_path)
+    assert "<li>EN4 tapf kinematic-bullet: outcomes differ</li>" in page
+    assert "<li>EN5 tapf bullet-mujoco: Fréchet 4 m</li>" in page
