@@ -9,14 +9,13 @@ replaced by a real file inside ``--out``, never followed.
 
 from __future__ import annotations
 
-import os
 import shutil
 import subprocess
-import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
+from clirun import iapf
 
 from iapf.core.outfile import UnsafeOutputError, open_output, output_dir, write_output
 
@@ -26,24 +25,13 @@ RUN = ["run", "EN1", "--planner", "iapf"]
 VICTIM_TEXT = "not yours to write\n"
 
 
-def _iapf(args: list[str]) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "iapf", *args],
-        capture_output=True,
-        text=True,
-        timeout=300,
-        check=False,
-        env={**os.environ, "MPLBACKEND": "Agg"},
-    )
-
-
 @pytest.fixture(scope="module")
 def first(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     """One batch and one run folder, made once."""
     root = tmp_path_factory.mktemp("first")
     with ThreadPoolExecutor(2) as pool:
         done = list(
-            pool.map(_iapf, [[*BATCH, "--out", str(root / "B")], [*RUN, "--out", str(root / "R")]])
+            pool.map(iapf, [[*BATCH, "--out", str(root / "B")], [*RUN, "--out", str(root / "R")]])
         )
     for d in done:
         assert d.returncode == 0, d.stderr
@@ -68,7 +56,7 @@ FOLDER_CASES = [("batch", "trajectories"), ("batch", "figures")]
 
 
 def _again(job: str, out: Path) -> subprocess.CompletedProcess[str]:
-    return _iapf([*(BATCH if job == "batch" else RUN), "--out", str(out)])
+    return iapf([*(BATCH if job == "batch" else RUN), "--out", str(out)])
 
 
 def _refused_or_replaced(
