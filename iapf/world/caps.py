@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from typing import Final
 
 from iapf.core.planners import MAX_GOAL_EXPONENT
+from iapf.world.robot import MAX_BODY_HEIGHT, MAX_DRIVER_PERIOD
 from iapf.world.settings import MAX_CONTROL_STEPS, MAX_PHYSICS_SUBSTEPS, MAX_TIME_LIMIT
 from iapf.world.yamlio import MAX_YAML_BYTES, MAX_YAML_DEPTH, MAX_YAML_NODES
 
@@ -85,6 +86,8 @@ CAPS: Final = (
         MAX_PHYSICS_SUBSTEPS,
         "1",
     ),
+    Cap("chassis height", "robot.body_height", MAX_BODY_HEIGHT, "m"),
+    Cap("driver loop period", "robot.driver_period", MAX_DRIVER_PERIOD, "s"),
     Cap("YAML file size", "any YAML file", MAX_YAML_BYTES, "bytes"),
     Cap("YAML nesting depth", "any YAML file", MAX_YAML_DEPTH, "levels"),
     Cap("YAML nodes", "any YAML file", MAX_YAML_NODES, "1"),

@@ -30,6 +30,14 @@ _ROBOT_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]*")
 CASTER_SETBACK: Final = 0.75
 
 
+#: Tallest chassis [m]: a wheeled ground robot well beyond any made; bounds the physics
+#: world's geometry (PyBullet fails on a body of 1e308 m).
+MAX_BODY_HEIGHT: Final = 5.0
+#: Longest period of the driver's wheel-speed loop [s]: the longest control period
+#: (simulation.dt <= 1 s); a motor driver runs its loop far faster.
+MAX_DRIVER_PERIOD: Final = 1.0
+
+
 @dataclass(frozen=True, config=STRICT)
 class RobotSpec:
     """Geometry, masses, friction, wheel motors and command limits of the robot.
@@ -48,7 +56,7 @@ class RobotSpec:
     wheel_width: float = param(0.03, "m", "Width of each driven wheel", gt=0)
     track: float = param(0.30, "m", "Distance between the wheels' contact points", gt=0)
     footprint_radius: float = param(0.20, "m", "Radius of the robot's bounding circle", gt=0)
-    body_height: float = param(0.08, "m", "Height of the chassis", gt=0)
+    body_height: float = param(0.08, "m", "Height of the chassis", gt=0, le=MAX_BODY_HEIGHT)
     body_mass: float = param(4.0, "kg", "Mass of the chassis with its payload", gt=0)
     wheel_mass: float = param(0.3, "kg", "Mass of each driven wheel with its gearmotor", gt=0)
     caster_radius: float = param(0.025, "m", "Radius of the passive caster sphere", gt=0)
@@ -75,7 +83,11 @@ class RobotSpec:
         2.0, "N*m/rad", "Integral gain of the driver's wheel-speed PI loop", ge=0
     )
     driver_period: float = param(
-        0.001, "s", "Period of the driver's PI loop (rounded to whole physics steps)", gt=0
+        0.001,
+        "s",
+        "Period of the driver's PI loop (rounded to whole physics steps)",
+        gt=0,
+        le=MAX_DRIVER_PERIOD,
     )
     # -- command limits -------------------------------------------------------------------
     max_wheel_speed: float = param(20.0, "rad/s", "Wheel speed limit", gt=0)
