@@ -152,7 +152,8 @@ def test_unknown_key_is_reported_before_the_missing_field_it_causes(
     with pytest.raises(InputFileError) as info:
         scenario_from_mapping(valid_mapping)
     assert info.value.field == "goal.why"
-    assert "(and 1 more problem)" in info.value.message
+    assert "(and 1 more problem; iapf -v lists them)" in str(info.value)
+    assert info.value.more == ("goal.y: required field is missing",)
 
 
 # Values, one field at a time.

@@ -48,6 +48,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         status: int = args.func(args)
     except IapfError as exc:
         print(f"iapf: error: {visible(str(exc))}", file=sys.stderr)
+        for more in getattr(exc, "more", ()) if args.verbose else ():
+            print(f"iapf: error: also {visible(more)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         # files already written stay; a batch resumes from its store when run again

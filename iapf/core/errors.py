@@ -26,18 +26,28 @@ class InputFileError(IapfError):
         (``""`` for the whole file).
     message
         What is wrong.
+    more
+        Further problems of the same file, each ``"<field>: <message>"``: the one line
+        counts them, and ``iapf -v`` prints them one a line.
     """
 
-    def __init__(self, path: Path | str, field: str, message: str) -> None:
+    def __init__(
+        self, path: Path | str, field: str, message: str, more: tuple[str, ...] = ()
+    ) -> None:
         self.path = Path(path)
         self.field = field
         self.message = " ".join(message.split())  # one line, whatever the source said
+        self.more = tuple(" ".join(m.split()) for m in more)
         where = f"{self.path}: {field}: " if field else f"{self.path}: "
-        super().__init__(where + self.message)
+        n = len(self.more)
+        suffix = f" (and {n} more problem{'s' if n > 1 else ''}; iapf -v lists them)" if n else ""
+        super().__init__(where + self.message + suffix)
 
-    def __reduce__(self) -> tuple[type[InputFileError], tuple[Path, str, str]]:
-        # Keeps the three-argument constructor working across pickling (process pools).
-        return (type(self), (self.path, self.field, self.message))
+    def __reduce__(
+        self,
+    ) -> tuple[type[InputFileError], tuple[Path, str, str, tuple[str, ...]]]:
+        # Keeps the constructor's arguments across pickling (process pools).
+        return (type(self), (self.path, self.field, self.message, self.more))
 
 
 class FieldValueError(ValueError):

@@ -24,6 +24,7 @@ _UNKNOWN_KEY_TYPES: Final = frozenset({"extra_forbidden", "unexpected_keyword_ar
 _POINT_FIELDS: Final = frozenset({"centre", "velocity"})
 
 
+
 def validate_strict(target: type, data: Any, path: Path | str, context: dict[str, Any]) -> Any:
     """Strictly validate plain ``data`` as ``target`` (a model or pydantic dataclass).
 
@@ -42,9 +43,8 @@ def validate_strict(target: type, data: Any, path: Path | str, context: dict[str
             exc.errors(include_url=False), key=lambda e: e["type"] not in _UNKNOWN_KEY_TYPES
         )
         field, message = _describe(errors[0], target)
-        more = len(errors) - 1
-        suffix = f" (and {more} more problem{'s' if more > 1 else ''})" if more else ""
-        raise InputFileError(path, field, message + suffix) from None
+        more = tuple(": ".join(p for p in _describe(e, target) if p) for e in errors[1:])
+        raise InputFileError(path, field, message, more) from None
 
 
 def _plain_fallback(value: Any) -> Any:

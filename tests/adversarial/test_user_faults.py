@@ -398,3 +398,16 @@ def test_the_page_lists_each_disagreement_as_an_item(tmp_path: Path) -> None:
     page = render_index(tmp_path)
     assert "<li>EN4 tapf kinematic-bullet: outcomes differ</li>" in page
     assert "<li>EN5 tapf bullet-mujoco: Fréchet 4 m</li>" in page
+
+
+def test_verbose_lists_every_problem_of_a_file(tmp_path: Path) -> None:
+    scene = tmp_path / "two.yaml"
+    scene.write_text(
+        "name: two\nstart: {x: 0.0, y: 0.0}\ngoal: {x: 10.0, why: 5.0}\n", encoding="utf-8"
+    )
+    quiet = iapf(["run", str(scene), "--out", str(tmp_path / "a")])
+    assert quiet.returncode == 2
+    assert "(and 1 more problem; iapf -v lists them)" in one_line(quiet)
+    loud = iapf(["-v", "run", str(scene), "--out", str(tmp_path / "b")])
+    assert loud.returncode == 2
+    assert "also goal.y: required field is missing" in loud.stderr
