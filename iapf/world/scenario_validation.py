@@ -24,7 +24,6 @@ _UNKNOWN_KEY_TYPES: Final = frozenset({"extra_forbidden", "unexpected_keyword_ar
 _POINT_FIELDS: Final = frozenset({"centre", "velocity"})
 
 
-
 def validate_strict(target: type, data: Any, path: Path | str, context: dict[str, Any]) -> Any:
     """Strictly validate plain ``data`` as ``target`` (a model or pydantic dataclass).
 
