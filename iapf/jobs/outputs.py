@@ -5,7 +5,8 @@ The run store (:mod:`iapf.batch.store`) lives in the output folder itself (``env
 keeps it in a ``store/`` folder inside), so an interrupted job resumes where it
 stopped. Its database and lock change with every write (timestamps, page layout) and
 are declared volatile; each run's ``.npz`` is a pure function of the run and is
-certified like any result file.
+certified like any result file. A job's own files are written with
+:mod:`iapf.core.outfile` (see :mod:`iapf.provenance.outdir`), the store's by the store.
 """
 
 from __future__ import annotations

@@ -16,6 +16,11 @@ file, a path under a file, a folder that cannot be written) and creates it.
   output folder.
 
 Files that stay behind are never certified: a manifest lists only what its job wrote.
+
+Every file a job writes into the folder goes through :mod:`iapf.core.outfile`
+(:func:`~iapf.core.outfile.write_output`, :func:`~iapf.core.outfile.open_output`,
+:func:`~iapf.core.outfile.output_dir` for a subfolder): never through a link planted
+in the folder, never half a file. A new job calls those, not ``open``/``write_text``.
 """
 
 from __future__ import annotations
