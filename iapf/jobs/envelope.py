@@ -30,7 +30,7 @@ from iapf.analysis.agreement import FRECHET_TOLERANCE_M, EnvelopeCell, judge_pat
 from iapf.batch import RunSpec, RunStore, make_factory, run_batch
 from iapf.batch.executors import ExecutorFactory
 from iapf.batch.runner import BatchReport, OnRecord
-from iapf.core.outfile import open_output, write_output
+from iapf.core.outfile import open_output, output_dir, write_output
 from iapf.jobs.config import EnvelopeConfig, job_record, make_config
 from iapf.jobs.envelope_grid import (
     AXES,
@@ -208,7 +208,7 @@ def envelope(
         store_file=partial(is_store_file, under=STORE_DIR),
         store_marker=f"{STORE_DIR}/{STORE_MARKER}",
     )
-    with RunStore(out / STORE_DIR) as store:
+    with RunStore(output_dir(out, STORE_DIR)) as store:  # no link on the way
         report = run_batch(
             list(specs.values()), store, factory, on_record=on_record, on_start=on_start
         )
