@@ -35,7 +35,9 @@ from collections.abc import Callable
 from concurrent.futures import Executor, Future
 from dataclasses import dataclass, field
 from multiprocessing.connection import Connection, wait
-from typing import Any, Final, TypeVar
+from typing import Any, TypeVar
+
+from iapf.batch.quiet import QUIET_IMPORTS, import_quietly
 
 T = TypeVar("T")
 
@@ -78,26 +80,6 @@ def orphan_guard(parent: int, period: float = 0.5) -> None:
     ).start()
 
 
-#: Modules whose C libraries print a banner to stderr when first imported (PyBullet's
-#: "pybullet build time: ..."): a worker imports them before its first task with stderr
-#: closed, so the banner never lands in the progress bar. Absent ones are skipped.
-QUIET_IMPORTS: Final = ("iapf.physics.world",)
-
-
-def _import_quietly(modules: tuple[str, ...]) -> None:
-    """Import ``modules`` with file descriptor 2 pointed at the null device, then restore it."""
-    saved = os.dup(2)
-    try:
-        with open(os.devnull, "wb") as null:
-            os.dup2(null.fileno(), 2)
-            for module in modules:
-                with contextlib.suppress(ImportError):
-                    importlib.import_module(module)
-    finally:
-        os.dup2(saved, 2)
-        os.close(saved)
-
-
 def _worker_main(conn: Connection, parent: int, preload: tuple[str, ...]) -> None:
     """A worker's loop: import ``preload``, say ready, then for each ``(fn, args)``
     received send back ``(ok, value or exception)``."""
@@ -105,7 +87,7 @@ def _worker_main(conn: Connection, parent: int, preload: tuple[str, ...]) -> Non
     orphan_guard(parent)
     for module in preload:  # before "ready": imports do not count against a task's time
         importlib.import_module(module)
-    _import_quietly(QUIET_IMPORTS)
+    import_quietly(QUIET_IMPORTS)
     conn.send(_READY)
     while True:
         try:

@@ -44,6 +44,7 @@ from iapf.jobs.config import (
     job_record,
     parse_job,
 )
+from iapf.jobs.reproduce_inputs import check_inputs_inside
 from iapf.provenance.environment import sha256_file
 from iapf.provenance.filecompare import FileComparison as FileComparison
 from iapf.provenance.filecompare import Verdict as Verdict
@@ -60,8 +61,6 @@ from iapf.provenance.manifest import (
 )
 from iapf.provenance.outdir import OutputError, check_out, remove_listed
 from iapf.provenance.tolerance import Tolerance
-from iapf.world.assets import scenarios_dir
-from iapf.world.scenario import bundled_scenarios
 
 if TYPE_CHECKING:
     from iapf.batch.executors import ExecutorFactory
@@ -213,38 +212,6 @@ def reproduce(
     if not (out / MANIFEST_NAME).is_file():
         raise ReproduceError(f"re-running the recorded {config.kind} job wrote no manifest")
     return _report(original, out, manifest, describe_job(config))
-
-
-#: The configuration fields that name scenario files or folders.
-INPUT_FIELDS: Final = ("scenario", "scenarios", "scenario_dirs", "envs")
-
-
-def check_inputs_inside(config: JobConfig, original: Path) -> None:
-    """Refuse a recorded input file outside ``original`` and the bundled scenes, unread.
-
-    A manifest is data from elsewhere: the paths it records are read only when they lie
-    inside the folder the user named, or among the bundled scenario files, so a
-    tampered manifest cannot make ``reproduce`` open (and quote) any other file.
-
-    Raises
-    ------
-    ReproduceError
-        Naming the manifest field and the path, never the file's content.
-    """
-    allowed = (original.resolve(), scenarios_dir().resolve())
-    bundled = {p.stem.upper() for p in bundled_scenarios()}
-    for name in INPUT_FIELDS:
-        value = getattr(config, name, None)
-        for text in (value,) if isinstance(value, str) else value or ():
-            path = Path(text)
-            if text.upper() in bundled and len(path.parts) == 1 and not path.exists():
-                continue
-            if not any(path.resolve().is_relative_to(folder) for folder in allowed):
-                raise ReproduceError(
-                    f"{original / MANIFEST_NAME}: job.config.{name}: {text!r} lies outside "
-                    f"{original} and the bundled scenes; reproduce reads no file outside the "
-                    "folder it was given (copy the scenario into it, or use --compare-only)"
-                )
 
 
 def describe_job(config: JobConfig) -> str:

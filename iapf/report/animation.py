@@ -18,7 +18,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, cast
 
-import imageio.v2 as imageio_v2
 import numpy as np
 from matplotlib.artist import Artist
 from matplotlib.axes import Axes
@@ -32,11 +31,13 @@ from numpy.typing import NDArray
 from pydantic.dataclasses import dataclass as pdataclass
 
 from iapf.analysis.deviation import time_aligned_deviation
-from iapf.core.outfile import open_binary_output, replacing
+from iapf.core.outfile import replacing
 from iapf.core.params import STRICT, param
 from iapf.core.planning import ForcePlanner
 from iapf.report.figures_style import plain, plant_style
 from iapf.report.recorder import CameraFrames
+from iapf.report.video import write_gif as write_gif
+from iapf.report.video import write_mp4
 from iapf.sim.loop import RunResult, Trajectory
 from iapf.sim.registry import make_planner
 from iapf.world.motion import ObstacleMotion
@@ -297,33 +298,6 @@ def render_frames(
     return np.stack([scene.draw(float(t)) for t in frame_times(runs, s.max_frames)])
 
 
-def write_gif(path: Path, images: NDArray[np.uint8], fps: float) -> Path:
-    """An endlessly looping GIF of ``images`` (F, H, W, 3) at ``fps`` frames a second.
-
-    One 255-colour palette, made from the middle frame, serves every frame: a
-    palette per frame (imageio's default through Pillow) costs forty times as much,
-    and a plot has few colours. Pillow, imageio's GIF backend, does the encoding.
-    """
-    from PIL import Image
-
-    palette = Image.fromarray(images[len(images) // 2]).quantize(
-        colors=255, method=Image.Quantize.MEDIANCUT
-    )
-    frames = [
-        Image.fromarray(a).quantize(palette=palette, dither=Image.Dither.NONE) for a in images
-    ]
-    with open_binary_output(path) as handle:
-        frames[0].save(
-            handle,
-            format="GIF",
-            save_all=True,
-            append_images=frames[1:],
-            duration=1000.0 / fps,
-            loop=0,
-        )
-    return path
-
-
 def write_animation(
     path: Path,
     scenario: Scenario,
@@ -345,25 +319,11 @@ def write_animation(
         try:
             # 640 x 480 px divide by 16, so the encoder does not resize the frames.
             with replacing(mp4) as fresh:
-                _write_mp4(fresh, images, s.fps)
+                write_mp4(fresh, images, s.fps)
             written.append(mp4)
         except Exception as exc:  # an absent or broken ffmpeg costs the MP4, not the GIF
             logger.warning("no MP4 written (%s); the GIF is %s", exc, path)
     return written
-
-
-def _write_mp4(path: Path, images: NDArray[np.uint8], fps: float) -> None:
-    """``path`` as an H.264 MP4 of ``images`` through ffmpeg."""
-    imageio_v2.mimwrite(
-        path,
-        list(images),
-        format="FFMPEG",
-        fps=fps,
-        codec="libx264",
-        pixelformat="yuv420p",
-        macro_block_size=16,
-        ffmpeg_log_level="error",
-    )
 
 
 def ideal_twin(scenario: Scenario, physics: RunResult) -> RunResult:

@@ -1,0 +1,27 @@
+"""Imports whose C libraries print a banner, made in a worker with its stderr silenced."""
+
+from __future__ import annotations
+
+import contextlib
+import importlib
+import os
+from typing import Final
+
+#: Modules whose C libraries print a banner to stderr when first imported (PyBullet's
+#: "pybullet build time: ..."): a worker imports them before its first task with stderr
+#: closed, so the banner never lands in the progress bar. Absent ones are skipped.
+QUIET_IMPORTS: Final = ("iapf.physics.world",)
+
+
+def import_quietly(modules: tuple[str, ...]) -> None:
+    """Import ``modules`` with file descriptor 2 pointed at the null device, then restore it."""
+    saved = os.dup(2)
+    try:
+        with open(os.devnull, "wb") as null:
+            os.dup2(null.fileno(), 2)
+            for module in modules:
+                with contextlib.suppress(ImportError):
+                    importlib.import_module(module)
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
