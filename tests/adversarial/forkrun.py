@@ -1,7 +1,7 @@
 """Run ``python -m iapf ARGS`` for many ARGS, one forked process each, imports paid once.
 
 Reads a JSON list of argument lists on stdin; writes a JSON list of
-``{"status", "stdout", "stderr", "seconds"}`` on stdout, in the same order. Each
+``{"status", "stdout", "stderr", "seconds", "cpu_seconds"}`` on stdout, in the same order. Each
 child runs the package's ``__main__`` exactly as ``python -m iapf`` does (an uncaught
 exception prints its traceback and exits 1; a signal ends it as it would end the
 command), with its own stdout and stderr files, and is killed after the time limit
@@ -49,10 +49,12 @@ def _one(args: list[str], limit: float) -> dict[str, object]:
         if pid == 0:
             _child(args, out.fileno(), err.fileno())
         status: object = "timeout"
+        cpu = float("nan")
         while time.monotonic() - started < limit:
-            done, code = os.waitpid(pid, os.WNOHANG)
+            done, code, usage = os.wait4(pid, os.WNOHANG)
             if done:
                 status = os.waitstatus_to_exitcode(code)
+                cpu = usage.ru_utime + usage.ru_stime
                 break
             time.sleep(0.005)
         else:
@@ -66,6 +68,7 @@ def _one(args: list[str], limit: float) -> dict[str, object]:
             "stdout": out.read().decode("utf-8", "replace"),
             "stderr": err.read().decode("utf-8", "replace"),
             "seconds": seconds,
+            "cpu_seconds": cpu,
         }
 
 
