@@ -310,13 +310,19 @@ def test_reproduce_refuses_an_unusable_manifest_value_in_one_line(
     assert "manifest.json" in one_line(done)
 
 
+def _one_stored_batch(out: Path) -> list[str]:
+    """Run a one-run batch into ``out``; returns its command line, to run it again."""
+    args = ["batch", "--random", "1", "--plants", "kinematic", "--planners", "iapf"]
+    args += ["--workers", "0", "--quiet", "--out", str(out)]
+    assert iapf(args).returncode == 0
+    return args
+
+
 def test_a_damaged_store_row_is_refused_in_one_line(tmp_path: Path) -> None:
     import sqlite3
 
     out = tmp_path / "b"
-    args = ["batch", "--random", "1", "--plants", "kinematic", "--planners", "iapf"]
-    args += ["--workers", "0", "--quiet", "--out", str(out)]
-    assert iapf(args).returncode == 0
+    args = _one_stored_batch(out)
     with sqlite3.connect(out / "runs.sqlite") as db:
         db.execute("UPDATE runs SET extras = '{not json'")
     done = iapf(args)
@@ -326,9 +332,7 @@ def test_a_damaged_store_row_is_refused_in_one_line(tmp_path: Path) -> None:
 
 def test_a_file_where_the_trajectories_folder_goes_is_refused(tmp_path: Path) -> None:
     out = tmp_path / "b"
-    args = ["batch", "--random", "1", "--plants", "kinematic", "--planners", "iapf"]
-    args += ["--workers", "0", "--quiet", "--out", str(out)]
-    assert iapf(args).returncode == 0
+    args = _one_stored_batch(out)
     import shutil
 
     shutil.rmtree(out / "trajectories")
