@@ -219,11 +219,10 @@ def test_overlay_and_animation_legends_name_every_plant(tmp_path: Path) -> None:
     twins = [dataclasses.replace(ideal, plant=p) for p in ("bullet", "mujoco")]
     for twin, label in zip(twins, ("physics (PyBullet)", "physics (MuJoCo)"), strict=True):
         fig = overlay_figure_obj(ideal, twin, scene)
-        texts = [
-            t.get_text() for ax in fig.axes if ax.get_legend() for t in ax.get_legend().get_texts()
-        ]
-        assert label in texts
-        assert "ideal (kinematic)" in texts
+        legends = [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None]
+        texts = [t.get_text() for legend in legends for t in legend.get_texts()]
+        assert f"{label}: reached" in texts
+        assert "ideal (kinematic): reached" in texts
     drawn = _Scene(scene, [ideal, *twins], None, AnimationSettings())
     legend = [t.get_text() for t in drawn.map.get_legend().get_texts()]
     assert any(t.startswith("ideal (kinematic)") for t in legend)
