@@ -61,9 +61,13 @@ def field_planner(planner: str | object, scenario: Scenario) -> FieldEvaluator:
 
 
 def has_field(planner: str, scenario: Scenario) -> bool:
-    """True when the planner named ``planner`` has a potential field to map
-    (:func:`field_planner` would accept it)."""
-    return callable(getattr(make_planner(planner, scenario), "evaluate", None))
+    """True when the planner named ``planner`` has a potential field to map in ``scenario``
+    (:func:`field_planner` would accept it); False too when it refuses the scene."""
+    try:
+        built = make_planner(planner, scenario)
+    except IapfError:  # e.g. a navigation function in a scene that is no sphere world
+        return False
+    return callable(getattr(built, "evaluate", None))
 
 
 def _neighbour_stack(a: FloatArray) -> FloatArray:
