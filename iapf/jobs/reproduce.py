@@ -45,6 +45,7 @@ from iapf.jobs.config import (
     job_record,
     parse_job,
 )
+from iapf.jobs.reproduce_inputs import check_inputs_inside
 from iapf.provenance.environment import sha256_file
 from iapf.provenance.filecompare import FileComparison as FileComparison
 from iapf.provenance.filecompare import Verdict as Verdict
@@ -203,6 +204,7 @@ def reproduce(
     original = Path(original)
     manifest = read_manifest(original)
     config = parse_job(manifest.job, f"{original / MANIFEST_NAME}: job")
+    check_inputs_inside(config, original)
     out = default_out(original) if out is None else Path(out)
     if out.resolve() == original.resolve():
         raise ReproduceError(f"{out}: the re-run needs a folder other than the original")

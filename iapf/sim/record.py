@@ -30,6 +30,8 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any, Final, Literal
 
+from iapf.core.outfile import open_output
+from iapf.core.text import spreadsheet_safe
 from iapf.sim.loop import RunResult, Trajectory
 from iapf.sim.metrics import Metrics
 from iapf.sim.termination import Reason
@@ -232,7 +234,7 @@ def cell_text(value: Cell, fmt: str | None = None) -> str:
         if math.isinf(value):
             return "inf" if value > 0 else "-inf"
         return repr(value) if fmt is None else format(value, fmt)
-    return str(value)
+    return spreadsheet_safe(str(value))
 
 
 def json_value(value: Any) -> Any:
@@ -302,7 +304,7 @@ def write_runs_csv(
     ``columns`` defaults to :func:`run_columns` of ``records``.
     """
     header = run_columns(records) if columns is None else list(columns)
-    with Path(path).open("w", newline="", encoding="utf-8") as fh:
+    with open_output(Path(path), newline="") as fh:
         writer = csv.writer(fh, lineterminator="\n")
         writer.writerow(header)
         for record in records:
