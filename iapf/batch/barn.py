@@ -34,6 +34,7 @@ from iapf.analysis.barn_score import OUTCOMES, judge_barn_run
 from iapf.batch.errors import BatchError
 from iapf.batch.spec import RunSpec
 from iapf.batch.summary import IDEAL_PLANT, wilson_interval
+from iapf.core.outfile import write_output
 from iapf.world.barn import (
     PathClearance,
     barn_mapping,
@@ -196,14 +197,13 @@ def export_scenarios(worlds: Sequence[BarnWorldInfo], out: Path, robot: str) -> 
     with the robot as ``robot`` named it: a bundled name, or a spec file's absolute path.
     """
     out.mkdir(parents=True, exist_ok=True)
-    written = []
+    written: list[Path] = []
     for info in worlds:
         data = info.scenario.model_dump(mode="json")
         data["robot"] = str(Path(robot).resolve()) if robot.endswith((".yaml", ".yml")) else robot
         path = out / f"barn_{info.index}.yaml"
         header = f"# {info.scenario.description}\n"
-        path.write_text(header + yaml.safe_dump(data, sort_keys=False), encoding="utf-8")
-        written.append(path)
+        written.append(write_output(path, header + yaml.safe_dump(data, sort_keys=False)))
     return written
 
 

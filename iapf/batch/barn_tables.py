@@ -20,6 +20,8 @@ from pathlib import Path
 from typing import Any, Final
 
 from iapf.batch.barn import BarnRun, BarnSummary, BarnWorldInfo, group_runs
+from iapf.core.outfile import open_output, output_dir, write_output
+from iapf.report.figures_style import save_figure
 from iapf.sim.record import cell_text
 
 #: The published baseline row, and how it was measured (the challenge's README).
@@ -38,7 +40,7 @@ PUBLISHED_DWA: Final = {
 
 
 def _write_csv(path: Path, names: Sequence[str], rows: Sequence[dict[str, Any]]) -> Path:
-    with path.open("w", newline="", encoding="utf-8") as fh:
+    with open_output(path, newline="") as fh:
         writer = csv.writer(fh, lineterminator="\n")
         writer.writerow(names)
         for row in rows:
@@ -136,7 +138,7 @@ def write_barn_tables(
     names, rows = world_table(runs, worlds)
     written.append(_write_csv(out / "barn_worlds.csv", names, rows))
     md = out / "barn.md"
-    md.write_text(barn_markdown(summaries, len(worlds)), encoding="utf-8")
+    write_output(md, barn_markdown(summaries, len(worlds)))
     written.append(md)
     return written
 
@@ -190,8 +192,7 @@ def write_barn_figure(out: Path, runs: Sequence[BarnRun]) -> Path:
         fontsize=9,
     )
     fig.tight_layout()
-    path = out / "figures" / "barn_score_vs_clearance.png"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100)
+    path = output_dir(out, "figures") / "barn_score_vs_clearance.png"
+    save_figure(fig, path, dpi=100)
     plt.close(fig)
     return path
