@@ -7,25 +7,27 @@
 #        138 x 178 x 192 mm (L x W x H), weight (+ SBC + battery + sensors) 1 kg.
 # [SDF]  ROBOTIS-GIT/turtlebot3_simulations, turtlebot3_gazebo/models/turtlebot3_burger/
 #        model.sdf: wheels at y = +-0.08 m, wheel radius 0.033 m, width 0.018 m, wheel
-#        mass 0.0285 kg, base mass 0.826 kg, caster sphere behind the axle.
+#        mass 0.0285 kg, base mass 0.826 kg, caster sphere behind the axle, base
+#        collision box 0.140 x 0.140 m centred 0.032 m behind the axle.
 # [XL430] ROBOTIS e-Manual, DYNAMIXEL XL430-W250 (the Burger's wheel servo, e-Manual
-#        TurtleBot3 appendix "DYNAMIXEL"): gear ratio 257.4:1, stall torque 1.4 N*m at
-#        11.1 V, no-load speed 57 rev/min at 11.1 V (the Burger's 3-cell LiPo).
+#        TurtleBot3 appendix "DYNAMIXEL"): gear ratio 258.5:1 (257.4:1 is the
+#        2XL430-W250's), stall torque 1.4 N*m at 11.1 V, no-load speed 57 rev/min at
+#        11.1 V (the Burger's 3-cell LiPo).
 # [IAPF] Project choice where the maker publishes nothing.
 name: turtlebot3_burger
 wheel_radius: 0.033             # m        [SDF]
 wheel_width: 0.018              # m        [SDF]
 track: 0.160                    # m        [SDF] wheel separation 2 * 0.08
-footprint_radius: 0.105         # m        [TB3] bounds the 138 x 178 mm plan (half diagonal of 0.14 x 0.14 m body ~ 0.1)
+footprint_radius: 0.125         # m        [SDF] bounds the base box: its far corners are sqrt(0.102^2 + 0.070^2) = 0.124 m from the axle centre
 body_height: 0.15               # m        [TB3] 192 mm overall, less wheels and lidar
-body_mass: 0.94                 # kg       [TB3] 1 kg total less two 0.0285 kg wheels and the caster
+body_mass: 0.843                # kg       [TB3] 1 kg total less two 0.0285 kg wheels and the model's two 0.05 kg casters (iapf.world.body.CASTER_MASS)
 wheel_mass: 0.0285              # kg       [SDF]
 caster_radius: 0.005            # m        [SDF] caster collision sphere
 wheel_rolling_friction: 0.0003  # m        [IAPF] ~1 % of the wheel radius
 caster_rolling_friction: 0.0005 # m        [IAPF] ~10 % of the caster radius
 stall_torque: 1.4               # N*m      [XL430] at 11.1 V
 no_load_speed: 5.97             # rad/s    [XL430] 57 rev/min at 11.1 V
-gear_ratio: 257.4               # 1        [XL430]
+gear_ratio: 258.5               # 1        [XL430]
 torque_time_constant: 0.002     # s        [IAPF] electrical L/R of a small cored motor (not published)
 driver_kp: 0.05                 # N*m*s/rad [IAPF] tuned here for the light wheel load
 driver_ki: 0.5                  # N*m/rad  [IAPF] tuned here: integral corner at 10 rad/s

@@ -1,4 +1,5 @@
-"""The declared agreement criterion: ideal and physics agree by default, and can disagree."""
+"""The declared verdict on real runs: ideal and physics agree by default, and each part
+can say no: slippery wheels (path), a heavy robot (timing), a bistable scene (tie)."""
 
 from __future__ import annotations
 
@@ -6,9 +7,12 @@ from functools import cache
 
 import pytest
 
-from iapf.analysis.agreement import FRECHET_TOLERANCE_M, judge_agreement
+from iapf.analysis.agreement import FRECHET_TOLERANCE_M, TOLERANCES, Judged, judge_agreement
+from iapf.analysis.ties import tie_probe
+from iapf.jobs.envelope_grid import vary
 from iapf.sim.loop import RunResult, simulate
 from iapf.sim.plant import KinematicPlant
+from iapf.sim.registry import make_plant
 from iapf.world.scenario import resolve_scenario
 
 pytestmark = pytest.mark.physics
@@ -16,40 +20,102 @@ BulletPlant = pytest.importorskip("iapf.physics.bullet_plant").BulletPlant
 
 
 @cache
-def _pair(friction: float) -> tuple[RunResult, RunResult]:
-    scenario = resolve_scenario("EN1")
-    physics = type(scenario.physics)(**{**scenario.physics.__dict__, "wheel_friction": friction})
-    scenario = scenario.model_copy(update={"physics": physics})
-    ideal = simulate(scenario, "iapf", KinematicPlant())
-    with BulletPlant() as plant:
-        return ideal, simulate(scenario, "iapf", plant)
+def _pair(
+    env: str = "EN1",
+    planner: str = "iapf",
+    axis: str = "default",
+    value: float = 0.0,
+    engine: str = "bullet",
+) -> tuple[RunResult, RunResult]:
+    scenario = vary(resolve_scenario(env), axis, value)
+    ideal = simulate(scenario, planner, KinematicPlant())
+    plant = make_plant(engine)
+    try:
+        return ideal, simulate(scenario, planner, plant)
+    finally:
+        plant.close()
 
 
 def test_default_robot_agrees_with_the_ideal_run() -> None:
-    verdict = judge_agreement(*_pair(1.0))
+    verdict = judge_agreement(*_pair())
     assert verdict.agrees, verdict.reason
     assert verdict.reason == ""
+    assert verdict.agreement == "agrees"
     assert verdict.frechet_m <= FRECHET_TOLERANCE_M
 
 
 def test_slippery_wheels_are_reported_as_disagreeing() -> None:
     # Wheel friction 0.1 cannot carry the commanded turns: the path drifts wide.
-    ideal, physics = _pair(0.1)
+    ideal, physics = _pair(axis="wheel_friction", value=0.1)
     verdict = judge_agreement(ideal, physics)
-    assert not verdict.agrees
+    assert verdict.disagrees
+    assert "path" in verdict.failed
     assert "Fréchet" in verdict.reason
-    assert physics.extras["slip_peak_mps"] > _pair(1.0)[1].extras["slip_peak_mps"]
+    assert "bullet: torque saturated" in verdict.reason
+    assert "slip peak" in verdict.reason
+    assert physics.extras["slip_peak_mps"] > _pair()[1].extras["slip_peak_mps"]
 
 
 def test_a_different_outcome_disagrees_even_on_the_same_path() -> None:
-    ideal, physics = _pair(1.0)
+    ideal, physics = _pair()
     stuck = type(physics)(**{**physics.__dict__, "reason": type(physics.reason).STUCK})
     verdict = judge_agreement(ideal, stuck)
-    assert not verdict.agrees
+    assert verdict.agreement == "outcome"
     assert "outcome kinematic reached vs bullet stuck" in verdict.reason
 
 
-def test_tolerance_must_be_positive() -> None:
-    ideal, physics = _pair(1.0)
-    with pytest.raises(ValueError, match="tolerance_m"):
-        judge_agreement(ideal, physics, tolerance_m=0.0)
+@pytest.mark.slow
+def test_a_40_kg_robot_in_en3_disagrees_in_timing_with_its_motors_saturated() -> None:
+    ideal, heavy = _pair("EN3", axis="payload_kg", value=40.0)
+    verdict = judge_agreement(ideal, heavy)
+    assert verdict.disagrees
+    assert "timing" in verdict.failed
+    assert verdict.time_delta_s > TOLERANCES.time_allowed_s(ideal.metrics.time_to_goal_s)
+    assert heavy.extras["torque_saturated_fraction"] > 0.05  # the motors are at their limit
+    assert "torque saturated" in verdict.reason
+    # Its timing part is what sees the lateness: the path alone is within 0.15 m.
+    assert verdict.frechet_m < 0.15
+
+
+@pytest.mark.slow
+def test_a_10_mps2_limit_shows_its_wheel_slip() -> None:
+    ideal, fast = _pair("EN3", axis="a_max_mps2", value=10.0)
+    verdict = judge_agreement(ideal, fast)
+    assert fast.extras["slip_peak_mps"] > 0.3  # the wheels spin at launch
+    assert _pair("EN3")[1].extras["slip_peak_mps"] < 0.1
+    assert Judged.of_result(fast).extras["slip_peak_mps"] == fast.extras["slip_peak_mps"]
+    assert verdict.rms_m > judge_agreement(*_pair("EN3")).rms_m
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("planner", "env"), [("tapf", "EN4"), ("tapf", "EN5")])
+def test_tapf_in_a_bistable_scene_is_a_tie_not_a_disagreement(planner: str, env: str) -> None:
+    pytest.importorskip("mujoco")
+    scenario = resolve_scenario(env)
+    ideal, physics = _pair(env, planner, engine="mujoco")
+    probe = tie_probe(scenario, planner, Judged.of_result(ideal))
+    assert "bistable" in probe.why
+    # MuJoCo passes the obstacle on the other side: metres apart, yet no plant to blame.
+    assert judge_agreement(ideal, physics).disagrees
+    verdict = judge_agreement(ideal, physics, probe=lambda: probe)
+    assert verdict.tie, verdict.reason
+    assert not verdict.disagrees
+    assert verdict.reason.startswith("tie: the ideal run is bistable")
+
+
+@pytest.mark.slow
+def test_iapf_robust_in_en4_is_a_tie_and_iapf_in_en3_is_not_bistable() -> None:
+    # At wheel friction 0.1 Bullet takes iapf-robust round the other side of EN4's
+    # obstacle, the side the ideal itself takes from a start 1 mm to the left.
+    scenario = vary(resolve_scenario("EN4"), "wheel_friction", 0.1)
+    ideal, physics = _pair("EN4", "iapf-robust", "wheel_friction", 0.1)
+    found = tie_probe(scenario, "iapf-robust", Judged.of_result(ideal))
+    assert "bistable" in found.why
+    assert "path shifts" in found.why
+    assert len(found.runs) == 2  # the ideal and the one moved run that went the other way
+    assert judge_agreement(ideal, physics).disagrees
+    verdict = judge_agreement(ideal, physics, probe=lambda: found)
+    assert verdict.tie, verdict.reason
+    # The probe can say no: a scene with one way round is not a tie.
+    ideal, _ = _pair("EN3")
+    assert tie_probe(resolve_scenario("EN3"), "iapf", Judged.of_result(ideal)).runs == ()

@@ -8,6 +8,8 @@ from typing import Any
 
 import pytest
 
+from iapf.analysis.agreement import judge_agreement
+from iapf.core.control import Command
 from iapf.core.kinematics import unicycle_step
 from iapf.sim.loop import RunResult, simulate
 from iapf.sim.plant import KinematicPlant
@@ -82,15 +84,39 @@ def _en1(**physics: Any) -> tuple[RunResult, RunResult]:
 
 
 @pytest.mark.physics
-def test_odometry_run_reports_its_drift() -> None:
-    from iapf.analysis.agreement import judge_agreement
-
+def test_odometry_run_reports_its_drift_and_its_twin_sees_the_same() -> None:
     ideal, clean = _en1(pose_source="odometry")
     assert clean.extras["odometry_drift_m"] < 0.10
     assert judge_agreement(ideal, clean).agrees
     ideal, noisy = _en1(pose_source="odometry", odometry_noise=0.1)
     assert noisy.extras["odometry_drift_peak_m"] > 0.3
-    assert not judge_agreement(ideal, noisy).agrees
     # The robot stops where it believes the goal is: the true miss is the drift.
     assert noisy.metrics.e_rg_m == pytest.approx(noisy.extras["odometry_drift_m"], abs=0.11)
     assert math.isfinite(noisy.metrics.d_min_m)
+    # The ideal twin dead-reckons with the same noise, so what differs is contact only:
+    assert ideal.extras["odometry_drift_peak_m"] > 0.3
+    assert judge_agreement(ideal, noisy).agrees
+    # ...while sensing itself, ideal with the truth against ideal with odometry, shows.
+    truth, _ = _en1()
+    assert not judge_agreement(truth, ideal).agrees
+
+
+def test_the_kinematic_twin_senses_as_the_robot_does() -> None:
+    scenario = resolve_scenario("EN1")
+    late = scenario.model_copy(
+        update={"physics": PhysicsParams(**{**scenario.physics.__dict__, "sensing_latency": 0.3})}
+    )
+    plant = KinematicPlant()
+    state = plant.reset(late)
+    assert state.sensed == (scenario.start.x, scenario.start.y, scenario.start.theta)
+    for _ in range(round(0.3 / late.simulation.dt)):
+        state = plant.step(Command(0.2, 0.0), late.simulation.dt)
+    assert state.sensed is not None
+    assert state.sensed[0] == pytest.approx(scenario.start.x)  # nothing newer has arrived
+    assert state.x > scenario.start.x + 0.03  # while the robot itself has moved on
+    # With the truth it reports no sensed pose, as before.
+    assert KinematicPlant().reset(scenario).sensed is None
+    # The delayed ideal runs differ from the undelayed ideal: sensing is not contact.
+    prompt = simulate(scenario, "iapf", KinematicPlant())
+    delayed = simulate(late, "iapf", KinematicPlant())
+    assert judge_agreement(prompt, delayed).disagrees

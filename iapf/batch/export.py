@@ -11,6 +11,7 @@ from iapf.batch.figures import write_figures
 from iapf.batch.spec import RunSpec
 from iapf.batch.store import RunStore
 from iapf.batch.summary import GroupSummary, fill_deviations, summarize, write_summary_csv
+from iapf.batch.verdicts import judged_records
 from iapf.sim.record import batch_columns, write_runs_csv
 
 
@@ -47,14 +48,16 @@ def export_batch(
 ) -> Exported:
     """Fill in deviations, then write the tables (and figures) of the runs of ``specs``.
 
-    Only the batch's own runs are exported, even when the store holds others.
+    Only the batch's own runs are exported, even when the store holds others. Each
+    physics run with an ideal twin carries the agreement verdict's columns
+    (:mod:`iapf.batch.verdicts`).
     """
     hashes = [s.run_hash for s in specs]
     pairs = fill_deviations(store, hashes, executor)
     rows = store.rows(hashes)
     summaries = summarize(rows)
     runs_csv, summary_csv = out / "runs.csv", out / "summary.csv"
-    records = store.records(hashes)
+    records = judged_records(store, specs, store.records(hashes))
     write_runs_csv(runs_csv, records, batch_columns(records))
     write_summary_csv(summary_csv, summaries)
     made = write_figures(rows, out / "figures") if figures else []

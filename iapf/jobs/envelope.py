@@ -18,18 +18,24 @@ from __future__ import annotations
 import csv
 import dataclasses
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from functools import partial
 from pathlib import Path
 from typing import Final
 
-import numpy as np
-from numpy.typing import NDArray
-
-from iapf.analysis.agreement import FRECHET_TOLERANCE_M, EnvelopeCell, judge_paths
+from iapf.analysis.agreement import (
+    FRECHET_TOLERANCE_M,
+    PARTS,
+    TIE,
+    EnvelopeCell,
+    loads,
+    stress_note,
+    verdict_rule,
+)
 from iapf.batch import RunSpec, RunStore, make_factory, run_batch
 from iapf.batch.executors import ExecutorFactory
 from iapf.batch.runner import BatchReport, OnRecord
+from iapf.batch.verdicts import TwinJudge
 from iapf.jobs.config import EnvelopeConfig, job_record, make_config
 from iapf.jobs.envelope_grid import (
     AXES,
@@ -54,35 +60,40 @@ from iapf.provenance.outdir import check_out, prepare_out
 
 def judge_envelope(store: RunStore, specs: Mapping[EnvelopeKey, RunSpec]) -> list[EnvelopeCell]:
     """Judge every pair of :data:`PAIRS` of each setting, scene and planner."""
-    rows = {r["run_hash"]: r for r in store.rows(s.run_hash for s in specs.values())}
+    records = {r.run_hash: r for r in store.records(s.run_hash for s in specs.values())}
+    judge = TwinJudge(store, specs.values(), records.values())
     cells = []
     groups = sorted({k[:4] for k in specs}, key=lambda k: (k[0] != "default", *k))
     for axis, value, env, planner in groups:
         for ref, other in PAIRS:
-            a = specs[(axis, value, env, planner, ref)].run_hash
-            b = specs[(axis, value, env, planner, other)].run_hash
-            if rows[a]["status"] != "done" or rows[b]["status"] != "done":
-                why = "a run failed: " + (rows[a]["error"] or rows[b]["error"])
-                cell = (rows[a]["reason"], rows[b]["reason"], math.nan, False, why)
+            a = records[specs[(axis, value, env, planner, ref)].run_hash]
+            b = records[specs[(axis, value, env, planner, other)].run_hash]
+            where = (axis, value, env, planner, ref, other, a.reason, b.reason)
+            if not (a.done and b.done):
+                why = "a run failed: " + (a.error or b.error)
+                cell = EnvelopeCell(*where, math.nan, False, why, agreement="failed")
             else:
-                pa, pb = store.load_trajectory(a), store.load_trajectory(b)
-                verdict = judge_paths(
-                    (ref, rows[a]["reason"], _xy(pa)), (other, rows[b]["reason"], _xy(pb))
-                )
-                cell = (
-                    rows[a]["reason"],
-                    rows[b]["reason"],
+                verdict = judge.judge(a, b)
+                extras = dict(b.extras)
+                cell = EnvelopeCell(
+                    *where,
                     verdict.frechet_m,
                     verdict.agrees,
                     verdict.reason,
+                    agreement=verdict.agreement,
+                    rms_m=verdict.rms_m,
+                    time_delta_s=verdict.time_delta_s,
+                    torque_saturated_fraction=_figure(extras, "torque_saturated_fraction"),
+                    slip_peak_mps=_figure(extras, "slip_peak_mps"),
                 )
-            cells.append(EnvelopeCell(axis, value, env, planner, ref, other, *cell))
+            cells.append(cell)
     return cells
 
 
-def _xy(samples: Mapping[str, NDArray[np.float64]]) -> NDArray[np.float64]:
-    """Positions (S+1, 2) [m] of stored samples."""
-    return np.stack([samples["x"], samples["y"]], axis=-1)
+def _figure(extras: Mapping[str, object], name: str) -> float:
+    """A physics figure of a run's extras (NaN when the run has none)."""
+    value = extras.get(name)
+    return float(value) if isinstance(value, int | float) else math.nan
 
 
 def write_csv(cells: Sequence[EnvelopeCell], path: Path) -> Path:
@@ -97,17 +108,21 @@ def write_csv(cells: Sequence[EnvelopeCell], path: Path) -> Path:
 
 
 def verdict_markdown(cells: Sequence[EnvelopeCell]) -> str:
-    """The short verdict: per axis, where the kinematic result holds and where it breaks."""
+    """The short verdict: per setting, where the kinematic result holds and where it
+    breaks, which part of the verdict broke, and what the motors and wheels did."""
     lines = [
         "# Validation envelope",
         "",
-        "Two runs agree when they end for the same reason and their paths' discrete "
-        f"Fréchet distance is at most {FRECHET_TOLERANCE_M:g} m. One setting is moved "
-        "at a time from the default robot and world.",
+        verdict_rule(),
         "",
-        "| planner | axis | value | ideal↔bullet agree | ideal↔mujoco agree | "
-        "bullet↔mujoco agree | worst Fréchet ideal↔physics [m] |",
-        "|---|---|---|---|---|---|---|",
+        "Per setting, agreeing pairs out of the scenes (ties, where the ideal run is",
+        "bistable, in brackets), the parts that failed, the worst Fréchet and time-aligned",
+        "RMS against the ideal, the largest time-to-goal difference, and the largest torque",
+        "saturation and wheel slip of the physics runs.",
+        "",
+        "| planner | axis | value | ideal↔bullet | ideal↔mujoco | bullet↔mujoco | failed "
+        "| Fréchet [m] | RMS [m] | Δt [s] | torque saturated | slip [m/s] |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     keys = sorted({(c.planner, c.axis, c.value) for c in cells}, key=_order)
     for planner, axis, value in keys:
@@ -115,19 +130,77 @@ def verdict_markdown(cells: Sequence[EnvelopeCell]) -> str:
         counts = []
         for ref, other in PAIRS:
             pair = [c for c in group if (c.reference, c.other) == (ref, other)]
-            counts.append(f"{sum(c.agrees for c in pair)}/{len(pair)}")
-        ideal = [c.frechet_m for c in group if c.reference == "kinematic"]
-        worst = max((f for f in ideal if not math.isnan(f)), default=math.nan)
+            tied = sum(c.agreement == TIE for c in pair)
+            counts.append(
+                f"{sum(c.agrees for c in pair)}/{len(pair)}" + (f" ({tied})" if tied else "")
+            )
+        ideal = [c for c in group if c.reference == "kinematic"]
+        failed = sorted({p for c in ideal for p in c.agreement.split("+") if p in PARTS})
         shown = "" if axis == "default" else f"{value:g}"
-        lines.append(f"| {planner} | {axis} | {shown} | {' | '.join(counts)} | {worst:.3f} |")
-    broken = [c for c in cells if not c.agrees and c.reference == "kinematic"]
+        lines.append(
+            f"| {planner} | {axis} | {shown} | {' | '.join(counts)} | {'+'.join(failed) or '-'} "
+            f"| {_worst(c.frechet_m for c in ideal):.3f} | {_worst(c.rms_m for c in ideal):.3f} "
+            f"| {_worst(abs(c.time_delta_s) for c in ideal):.1f} "
+            f"| {_worst(c.torque_saturated_fraction for c in ideal):.1%} "
+            f"| {_worst(c.slip_peak_mps for c in ideal):.2f} |"
+        )
+    lines += ["", *_causes(cells)]
+    default = [_figures(c) for c in cells if c.axis == "default" and c.reference == "kinematic"]
+    note = stress_note(default)
+    if note:
+        lines += ["", f"At the default setting: {note[0].lower()}{note[1:]}"]
+    broken = [c for c in cells if c.reference == "kinematic" and not c.agrees]
     lines += ["", "## Where the kinematic result does not hold", ""]
-    if not broken:
+    differing = [c for c in broken if c.agreement != TIE]
+    if not differing:
         lines.append("Nowhere in this sweep.")
-    for c in broken:
-        setting = "default" if c.axis == "default" else f"{c.axis} = {c.value:g}"
-        lines.append(f"- {c.planner} {c.env}, {setting}, {c.other}: {c.why}")
+    lines += [f"- {_where(c)}: {c.why}" for c in differing]
+    ties = [c for c in broken if c.agreement == TIE]
+    lines += ["", "## Ties: the ideal run is bistable, no plant to blame", ""]
+    if not ties:
+        lines.append("None.")
+    lines += [f"- {_where(c)}: {c.why}" for c in ties]
     return "\n".join(lines) + "\n"
+
+
+def _figures(c: EnvelopeCell) -> dict[str, float]:
+    """The physics figures of a cell's other run, by extra name (finite ones)."""
+    named = {
+        "torque_saturated_fraction": c.torque_saturated_fraction,
+        "slip_peak_mps": c.slip_peak_mps,
+    }
+    return {k: v for k, v in named.items() if math.isfinite(v)}
+
+
+def _causes(cells: Sequence[EnvelopeCell]) -> list[str]:
+    """Per setting where an ideal pair disagrees: what the physics runs loaded there
+    (motors, traction) or, when neither, contact; and which parts failed."""
+    lines = ["## Where motors, traction and contact change the result", ""]
+    settings_: dict[tuple[str, str, float], list[EnvelopeCell]] = {}
+    for c in cells:
+        if c.reference == "kinematic" and not c.agrees and c.agreement not in (TIE, "failed"):
+            settings_.setdefault((c.planner, c.axis, c.value), []).append(c)
+    if not settings_:
+        lines.append("Nowhere in this sweep.")
+    for (planner, axis, value), group in sorted(settings_.items(), key=lambda kv: _order(kv[0])):
+        causes = sorted({x for c in group for x in (loads(_figures(c)) or ("contact",))})
+        parts = sorted({p for c in group for p in c.agreement.split("+")})
+        setting = "default" if axis == "default" else f"{axis} = {value:g}"
+        lines.append(
+            f"- {planner}, {setting}: {' and '.join(causes)} "
+            f"({len(group)} pairs; failed {', '.join(parts)})"
+        )
+    return lines
+
+
+def _where(c: EnvelopeCell) -> str:
+    setting = "default" if c.axis == "default" else f"{c.axis} = {c.value:g}"
+    return f"{c.planner} {c.env}, {setting}, {c.other}"
+
+
+def _worst(values: Iterable[float]) -> float:
+    """The largest finite value (NaN when there is none)."""
+    return max((v for v in values if math.isfinite(v)), default=math.nan)
 
 
 def _order(key: tuple[str, str, float]) -> tuple[str, int, str, float]:

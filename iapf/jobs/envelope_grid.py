@@ -2,9 +2,20 @@
 
 Around the default robot and world, one setting at a time is moved along five axes
 (:data:`AXES`): wheel friction, motor stall torque, payload, acceleration limit and
-sensing latency. Every setting runs the chosen scenes and planners on the kinematic,
-the Bullet and the MuJoCo plant (:data:`PLANTS`). The kinematic plant sees the robot's
-limits, so the acceleration axis moves it too; the other axes exist only under physics.
+sensing latency; and one 2-D grid moves payload and acceleration limit together
+(:data:`GRID`, an axis named ``payload_kg@a_max_mps2=A`` per acceleration limit A).
+Every setting runs the chosen scenes and planners on the kinematic, the Bullet and the
+MuJoCo plant (:data:`PLANTS`). The kinematic plant sees the robot's limits and senses
+as the robot does, so the acceleration and the latency axes move it too: what a
+physics run differs by is contact dynamics (motors, traction, contact); the other
+axes exist only under physics.
+
+The axes reach the motors and the traction: the 1 m/s² default asks about 0.12 N·m of
+each wheel, so stall torques of 0.06-0.15 N·m saturate them; 40 kg of payload asks
+more than the default motors give while the robot accelerates; 10 m/s² is the
+traction limit μg at the default wheel friction 1. A payload is carried with the
+driver retuned for it (:func:`vary`). A slope or a step is not an axis: both engines'
+ground is one flat plane.
 """
 
 from __future__ import annotations
@@ -21,11 +32,16 @@ from iapf.world.scenario import Scenario, resolve_scenario
 #: Axis name -> swept values around the default (the default itself is run once).
 AXES: Final[dict[str, tuple[float, ...]]] = {
     "wheel_friction": (0.1, 0.3, 0.6),
-    "stall_torque_nm": (0.15, 0.3, 0.6),
+    "stall_torque_nm": (0.06, 0.1, 0.15),
     "payload_kg": (5.0, 15.0, 40.0),
     "a_max_mps2": (0.5, 3.0, 10.0),
     "sensing_latency_s": (0.1, 0.3, 1.0),
+    "payload_kg@a_max_mps2=3": (15.0, 40.0),
+    "payload_kg@a_max_mps2=10": (15.0, 40.0),
 }
+#: The 2-D interaction grid: (row axis, column axis); its axes above are named
+#: ``row@column=value`` and sweep the row axis at that column value.
+GRID: Final = ("payload_kg", "a_max_mps2")
 ENVS: Final = ("EN1", "EN2", "EN3", "EN4", "EN5", "EN6")
 PLANNERS: Final = ("iapf", "tapf")
 PLANTS: Final = ("kinematic", "bullet", "mujoco")
@@ -46,8 +62,16 @@ def vary(scenario: Scenario, axis: str, value: float) -> Scenario:
     """``scenario`` with one envelope axis set to ``value`` (see :data:`AXES`).
 
     ``a_max_mps2`` also scales ``alpha_max`` by the same factor, so the wheels'
-    acceleration limit moves as one; ``payload_kg`` adds to the chassis mass.
+    acceleration limit moves as one. ``payload_kg`` adds to the chassis mass and
+    retunes the driver for the load: the PI gains scale with the robot's mass, the
+    inertia each wheel drives, so the speed loop keeps its bandwidth (the default
+    gains were tuned on the unloaded robot). A grid axis ``row@column=v`` sets
+    ``column`` to ``v``, then ``row`` to ``value``.
     """
+    if "@" in axis:
+        row, column = axis.split("@", 1)
+        name, _, setting = column.partition("=")
+        return vary(vary(scenario, name, float(setting)), row, value)
     robot, physics = scenario.robot, scenario.physics
     if axis == "default":
         return scenario
@@ -58,7 +82,14 @@ def vary(scenario: Scenario, axis: str, value: float) -> Scenario:
     elif axis == "stall_torque_nm":
         robot = dataclasses.replace(robot, stall_torque=value)
     elif axis == "payload_kg":
-        robot = dataclasses.replace(robot, body_mass=robot.body_mass + value)
+        mass = robot.body_mass + 2.0 * robot.wheel_mass
+        scale = (mass + value) / mass
+        robot = dataclasses.replace(
+            robot,
+            body_mass=robot.body_mass + value,
+            driver_kp=robot.driver_kp * scale,
+            driver_ki=robot.driver_ki * scale,
+        )
     elif axis == "a_max_mps2":
         scale = value / robot.a_max
         robot = dataclasses.replace(robot, a_max=value, alpha_max=robot.alpha_max * scale)

@@ -25,6 +25,7 @@ from iapf.batch.runner import run_batch
 from iapf.batch.spec import RunSpec
 from iapf.batch.store import RunStore
 from iapf.batch.summary import IDEAL_PLANT, fill_deviations
+from iapf.batch.verdicts import TwinJudge
 from iapf.batch.worker import RunOutcome, outcome_record
 from iapf.core.hashing import safe_stem, sha256_json, slug
 from iapf.jobs.config import EvaluateConfig, job_record
@@ -221,9 +222,9 @@ def evaluate(
             results = {
                 h: by_hash[h].to_result(_trajectory(store, h)) for h in by_hash if by_hash[h].done
             }
+            verdicts = judge_evaluation(TwinJudge(store, specs, records), records, label)
     finally:
         factory.close()
-    verdicts = judge_evaluation(records, results, label)
     records = with_verdicts(records, verdicts)
     written = [write_runs_csv(out / "runs.csv", records)]
     kinematic = [r for r in records if r.plant == IDEAL_PLANT]

@@ -20,8 +20,9 @@ if TYPE_CHECKING:
 
 
 def write_heatmaps(cells: Sequence[EnvelopeCell], out: Path) -> dict[str, Path]:
-    """One PNG per planner: per physics engine, agreement with the ideal run (green
-    agrees, red not) and the Fréchet distance [m], rows = settings, columns = scenes."""
+    """One PNG per planner: per physics engine, the verdict against the ideal run (green
+    agrees, yellow a tie, red not) and the Fréchet distance [m], rows = settings,
+    columns = scenes."""
     files = {}
     for planner in sorted({c.planner for c in cells}):
         mine = [c for c in cells if c.planner == planner and c.reference == "kinematic"]
@@ -38,10 +39,16 @@ def write_heatmaps(cells: Sequence[EnvelopeCell], out: Path) -> dict[str, Path]:
             for c in mine:
                 if c.other == engine:
                     i, j = rows.index((c.axis, c.value)), envs.index(c.env)
-                    agree[i, j] = float(c.agrees)
+                    agree[i, j] = 1.0 if c.agrees else 0.5 if c.agreement == "tie" else 0.0
                     frechet[i, j] = c.frechet_m if not math.isnan(c.frechet_m) else np.nan
             for ax, data, title, cmap, norm in (
-                (axes[2 * k], agree, f"{engine}: agrees", "RdYlGn", Normalize(0.0, 1.0)),
+                (
+                    axes[2 * k],
+                    agree,
+                    f"{engine}: agrees (yellow: tie)",
+                    "RdYlGn",
+                    Normalize(0.0, 1.0),
+                ),
                 (
                     axes[2 * k + 1],
                     np.maximum(frechet, 1e-3),

@@ -14,6 +14,7 @@ from typing import NamedTuple, Protocol
 from iapf.core.control import Command
 from iapf.core.kinematics import unicycle_step
 from iapf.sim.limits import CommandLimiter
+from iapf.sim.sensing import PoseSensor
 from iapf.world.motion import ObstacleMotion
 from iapf.world.scenario import Scenario
 
@@ -86,8 +87,11 @@ class KinematicPlant:
     """The ideal unicycle (Eq. 10), integrated exactly; contact from circle geometry.
 
     Its only fault is a non-finite command. It is fed the command limited as every
-        plant limits it (:class:`iapf.sim.limits.CommandLimiter`, limits from the robot
-        spec), so an ideal run asks nothing of the robot that a physics run could not give.
+    plant limits it (:class:`iapf.sim.limits.CommandLimiter`, limits from the robot
+    spec), so an ideal run asks nothing of the robot that a physics run could not give.
+    It senses its pose as the physics plants do (:class:`iapf.sim.sensing.PoseSensor`:
+    odometry from its exact wheel rotations, noise, latency), so an ideal twin differs
+    from a physics run by the contact dynamics only.
     """
 
     name = "kinematic"
@@ -97,13 +101,24 @@ class KinematicPlant:
         self._motion = ObstacleMotion.of([], [], [])
         self._footprint = 0.0
         self._limiter: CommandLimiter | None = None
+        self._sensor: PoseSensor | None = None
+        self._wheels = (0.0, 0.0)  # wheel angles [rad], for odometry
+        self._radius = self._half_track = 0.0
 
     def reset(self, scenario: Scenario) -> State:
         self._motion = scenario.motion
-        self._footprint = scenario.robot.footprint_radius
-        self._limiter = CommandLimiter(scenario.robot)
+        robot = scenario.robot
+        self._footprint = robot.footprint_radius
+        self._limiter = CommandLimiter(robot)
+        self._radius, self._half_track = float(robot.wheel_radius), 0.5 * float(robot.track)
         start = scenario.start
         self._state = self._with_contact(start.x, start.y, start.theta, 0.0)
+        self._wheels = (0.0, 0.0)
+        sensor = PoseSensor(scenario.physics, robot, scenario.simulation.dt)
+        self._sensor = sensor if sensor.active else None
+        if self._sensor is not None:
+            pose = (start.x, start.y, start.theta)
+            self._state = self._state._replace(sensed=self._sensor.reset(pose, self._wheels))
         return self._state
 
     def step(self, command: Command, dt: float) -> State:
@@ -117,6 +132,15 @@ class KinematicPlant:
             command = self._limiter(command, dt)
         x, y, theta = unicycle_step(s.x, s.y, s.theta, command.v, command.omega, dt)
         self._state = self._with_contact(x, y, theta, s.t + dt)
+        if self._sensor is not None:
+            turn = command.omega * self._half_track
+            left, right = self._wheels
+            self._wheels = (
+                left + (command.v - turn) * dt / self._radius,
+                right + (command.v + turn) * dt / self._radius,
+            )
+            sensed = self._sensor.update((x, y, theta), self._wheels)
+            self._state = self._state._replace(sensed=sensed)
         return self._state
 
     @property
@@ -127,9 +151,11 @@ class KinematicPlant:
         self._motion = ObstacleMotion.of([], [], [])
 
     def extras(self) -> dict[str, float]:
-        """Per-run figures for the run record: ``reversals`` of the applied v."""
+        """Per-run figures for the run record: ``reversals`` of the applied v, and the
+        odometry drift when the pose is dead-reckoned."""
         count = 0 if self._limiter is None else self._limiter.reversals
-        return {"reversals": float(count)}
+        sensing = {} if self._sensor is None else self._sensor.extras()
+        return sensing | {"reversals": float(count)}
 
     def _with_contact(self, x: float, y: float, theta: float, t: float) -> State:
         return State(x, y, theta, t, self._motion.overlaps(x, y, t, self._footprint))

@@ -1,0 +1,76 @@
+"""Ties: is the ideal run of a scene bistable, so that round-off decides its side?
+
+An obstacle exactly on the start-goal line can be passed on either side; which one
+the ideal robot takes is then decided by round-off, and a physics run that passes on
+the other side differs from it by metres without any contact dynamics being to blame.
+The probe repeats the ideal (kinematic) run from starts moved by :data:`PROBE_OFFSET_M`
+(1 mm) to either side of the start-goal line, and calls the scene bistable when one of
+them ends differently or leaves the unmoved ideal path by more than the path
+tolerance (:mod:`iapf.analysis.agreement`). One millimetre is far below what the
+verdict tolerates (0.10 m), so a scene that is not bistable gives the same run.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Final
+
+from iapf.analysis.agreement import FRECHET_TOLERANCE_M, Branches, Judged
+from iapf.analysis.deviation import discrete_frechet
+from iapf.sim.loop import simulate
+from iapf.sim.plant import KinematicPlant
+from iapf.world.scenario import Scenario
+
+#: How far [m] the probe moves the start, perpendicular to the start-goal line.
+PROBE_OFFSET_M: Final = 1e-3
+
+
+def moved_starts(scenario: Scenario, offset_m: float = PROBE_OFFSET_M) -> list[Scenario]:
+    """``scenario`` with its start moved by ``offset_m`` [m] to each side of the
+    start-goal line (left first)."""
+    start, goal = scenario.start, scenario.goal
+    dx, dy = goal.x - start.x, goal.y - start.y
+    norm = math.hypot(dx, dy) or 1.0
+    nx, ny = -dy / norm, dx / norm  # the left normal
+    return [
+        scenario.model_copy(
+            update={
+                "start": start.model_copy(
+                    update={"x": start.x + s * offset_m * nx, "y": start.y + s * offset_m * ny}
+                )
+            }
+        )
+        for s in (1.0, -1.0)
+    ]
+
+
+def bistability(
+    ideal: Judged, moved: list[Judged], tolerance_m: float = FRECHET_TOLERANCE_M
+) -> Branches:
+    """The branches of ``ideal`` among its ``moved`` runs (left, then right): none when
+    every moved run ends as ``ideal`` did and stays within ``tolerance_m`` [m] (Fréchet)
+    of its path."""
+    if ideal.xy is None:
+        raise ValueError("bistability needs the ideal run's samples")
+    changed, said = [], []
+    for side, run in zip(("left", "right"), moved, strict=True):
+        assert run.xy is not None
+        if run.reason != ideal.reason:
+            said.append(f"moved 1 mm {side} it ends {run.reason}, not {ideal.reason}")
+        elif not (gap := discrete_frechet(ideal.xy, run.xy)) <= tolerance_m:
+            said.append(f"moved 1 mm {side} its path shifts {gap:.2f} m")
+        else:
+            continue
+        changed.append(run)
+    if not changed:
+        return Branches()
+    return Branches((ideal, *changed), "the ideal run is bistable (" + "; ".join(said) + ")")
+
+
+def tie_probe(scenario: Scenario, planner: str, ideal: Judged) -> Branches:
+    """:func:`bistability` of ``planner``'s ideal run ``ideal`` of ``scenario``, found by
+    running the kinematic plant from the two moved starts (:func:`moved_starts`)."""
+    runs = [
+        Judged.of_result(simulate(s, planner, KinematicPlant())) for s in moved_starts(scenario)
+    ]
+    return bistability(ideal, runs)
