@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pytest
 
+from iapf.analysis.agreement import EnvelopeCell
 from iapf.jobs import envelope
 from iapf.jobs.envelope import EnvelopeError, run_envelope, settings, vary
 from iapf.world.scenario import resolve_scenario
@@ -32,14 +33,21 @@ def test_unknown_axis_is_refused_by_name() -> None:
         settings(["grip"])
 
 
+def _one_setting(
+    out: Path, monkeypatch: pytest.MonkeyPatch, axis: str, value: float
+) -> tuple[list[EnvelopeCell], dict[str, Path], dict[tuple[str, str], EnvelopeCell]]:
+    """The envelope of IAPF in EN1 at the default and at ``axis = value``: its cells,
+    its files, and the ideal pairs by (axis, engine)."""
+    monkeypatch.setitem(envelope.AXES, axis, (value,))
+    cells, files = run_envelope(out, envs=["EN1"], planners=["iapf"], axes=[axis], workers=0)
+    ideal = {(c.axis, c.other): c for c in cells if c.reference == "kinematic"}
+    return cells, files, ideal
+
+
 def test_slippery_wheels_break_the_envelope_and_the_default_holds(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    monkeypatch.setitem(envelope.AXES, "wheel_friction", (0.1,))
-    cells, files = run_envelope(
-        tmp_path, envs=["EN1"], planners=["iapf"], axes=["wheel_friction"], workers=0
-    )
-    ideal = {(c.axis, c.other): c for c in cells if c.reference == "kinematic"}
+    cells, files, ideal = _one_setting(tmp_path, monkeypatch, "wheel_friction", 0.1)
     assert ideal[("default", "bullet")].agrees
     assert ideal[("default", "mujoco")].agrees
     for engine in ("bullet", "mujoco"):
@@ -68,3 +76,26 @@ def test_cli_refuses_an_unknown_axis_with_one_line(
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1
     assert "grip" in err[0]
+
+
+@pytest.mark.slow
+def test_weak_motors_saturate_and_the_verdict_blames_them_in_timing(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # 0.1 N·m of stall torque is less than the 1 m/s² limit asks of a wheel: the motors
+    # saturate, the robot keeps the ideal path but arrives late.
+    _, files, ideal = _one_setting(tmp_path, monkeypatch, "stall_torque_nm", 0.1)
+    for engine in ("bullet", "mujoco"):
+        default, weak = ideal[("default", engine)], ideal[("stall_torque_nm", engine)]
+        assert default.agrees
+        assert default.torque_saturated_fraction < 0.01
+        assert weak.torque_saturated_fraction > 0.1
+        assert weak.agreement == "timing", weak.why
+        assert weak.time_delta_s > 1.0
+        assert "torque saturated" in weak.why
+    verdict = files["verdict"].read_text(encoding="utf-8")
+    causes = verdict.split("## Where motors, traction and contact change the result")[1]
+    assert "- iapf, stall_torque_nm = 0.1: motors (2 pairs; failed timing)" in causes
+    assert "- iapf, default" not in causes  # at the default nothing changes the result
+    # ...and the page says the scene at the default does not load the motors or tyres.
+    assert "At the default setting: these scenes do not stress the robot" in causes

@@ -17,6 +17,8 @@ from iapf.analysis.agreement import (
     Tolerances,
     judge,
     judge_paths,
+    loads,
+    stress_note,
 )
 
 
@@ -145,3 +147,17 @@ def test_timing_is_symmetric_in_early_and_late(ideal_s: float, fraction: float) 
     late = judge(ideal, Judged("bullet", "reached", ideal_s * (1 + fraction)), deviation=(0, 0))
     assert early.agrees == late.agrees
     assert late.agrees == (abs(fraction) * ideal_s <= allowed)
+
+
+def test_a_report_says_when_the_scenes_do_not_stress_the_robot() -> None:
+    quiet = {"torque_saturated_fraction": 0.0, "slip_peak_mps": 0.03}
+    note = stress_note([quiet, quiet])
+    assert note.startswith("These scenes do not stress the robot")
+    assert "at most 0.0% of ticks" in note
+    assert loads(quiet) == ()
+    # One run that loads its motors, or its tyres, and the note is not said.
+    assert loads({"torque_saturated_fraction": 0.12}) == ("motors",)
+    assert loads({"slip_peak_mps": 0.45}) == ("traction",)
+    assert stress_note([quiet, {"torque_saturated_fraction": 0.12}]) == ""
+    assert stress_note([quiet, {"slip_peak_mps": 0.45}]) == ""
+    assert stress_note([]) == ""  # no physics run: nothing to say
