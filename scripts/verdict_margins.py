@@ -9,23 +9,29 @@ the tie probe). Settings are envelope axes (:func:`iapf.jobs.envelope_grid.vary`
 Usage::
 
     python scripts/verdict_margins.py iapf [payload_kg=40 a_max_mps2=10 ...]
+        [--envs EN1,EN3] [--robot turtlebot3_burger]
 """
 
 from __future__ import annotations
 
-import sys
+import argparse
 
 from iapf.analysis.agreement import Judged, judge
 from iapf.jobs.envelope_grid import ENVS, vary
 from iapf.sim.loop import simulate
 from iapf.sim.plant import KinematicPlant
 from iapf.sim.registry import make_plant
+from iapf.world.robot import load_robot_spec
 from iapf.world.scenario import resolve_scenario
 
 
-def main(planner: str, settings: list[tuple[str, float]]) -> None:
-    for env in ENVS:
+def main(
+    planner: str, settings: list[tuple[str, float]], envs: list[str], robot: str | None
+) -> None:
+    for env in envs:
         base = resolve_scenario(env)
+        if robot is not None:
+            base = base.model_copy(update={"robot": load_robot_spec(robot)})
         for axis, value in settings:
             scenario = vary(base, axis, value)
             ideal = simulate(scenario, planner, KinematicPlant())
@@ -49,5 +55,12 @@ def main(planner: str, settings: list[tuple[str, float]]) -> None:
 
 
 if __name__ == "__main__":
-    pairs = [tuple(a.split("=", 1)) for a in sys.argv[2:]]
-    main(sys.argv[1], [("default", 0.0), *((a, float(v)) for a, v in pairs)])
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("planner")
+    parser.add_argument("settings", nargs="*", help="AXIS=VALUE envelope settings")
+    parser.add_argument("--envs", default=",".join(ENVS))
+    parser.add_argument("--robot", default=None, help="a robot spec name in sim_assets/")
+    args = parser.parse_args()
+    pairs = [a.split("=", 1) for a in args.settings]
+    settings = [("default", 0.0), *((a, float(v)) for a, v in pairs)]
+    main(args.planner, settings, args.envs.split(","), args.robot)

@@ -157,3 +157,12 @@ def test_verdict_cells_are_marked(tmp_path: Path) -> None:
     assert '<td class="good">agrees</td>' in html
     assert '<td class="bad">differs: stuck vs reached</td>' in html
     assert "<td>0.25</td>" in html
+
+
+def test_the_agreement_verdict_is_marked_by_its_parts() -> None:
+    from iapf.report.html import _verdict
+
+    assert _verdict("agrees") == "good"
+    for failed in ("outcome", "path", "timing", "path+timing", "outcome+path+timing"):
+        assert _verdict(failed) == "bad"
+    assert _verdict("tie") == ""  # neither: the ideal run is bistable

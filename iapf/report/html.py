@@ -51,6 +51,10 @@ _VERDICTS = (
     ("differ", "bad"),
     ("outside", "bad"),
     ("fail", "bad"),
+    # the agreement verdict's failed parts (iapf.analysis.agreement.PARTS)
+    ("outcome", "bad"),
+    ("path", "bad"),
+    ("timing", "bad"),
     ("agree", "good"),
     ("within", "good"),
     ("pass", "good"),
