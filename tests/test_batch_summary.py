@@ -114,3 +114,20 @@ def test_summary_statistics_and_csv(tmp_path: Path) -> None:
         ("iapf", "bullet"),
         ("iapf", "kinematic"),
     ]
+
+
+def test_summary_counts_the_verdicts_of_its_runs() -> None:
+    rows = [
+        _row("iapf", "bullet", True, run_hash="a"),
+        _row("iapf", "bullet", True, run_hash="b"),
+        _row("iapf", "bullet", True, run_hash="c"),
+        _row("iapf", "bullet", False, run_hash="d"),
+        _row("iapf", "kinematic", True, run_hash="e"),  # the reference: never judged
+    ]
+    verdicts = {"a": "agrees", "b": "tie", "c": "timing", "d": "outcome+path"}
+    by_plant = {s.plant: s for s in summarize(rows, verdicts)}
+    bullet = by_plant["bullet"]
+    assert (bullet.agreeing, bullet.ties, bullet.disagreeing) == (1, 1, 2)
+    kinematic = by_plant["kinematic"]
+    assert (kinematic.agreeing, kinematic.ties, kinematic.disagreeing) == (0, 0, 0)
+    assert summarize(rows)[0].disagreeing == 0  # nothing judged, nothing counted

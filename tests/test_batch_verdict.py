@@ -42,3 +42,8 @@ def test_batch_on_en3_with_slippery_wheels_reports_both_engines_disagreeing(
         assert grip["agreement"] == "agrees"
     for friction in (0.1, 1.0):  # the ideal run is the reference, not judged
         assert rows[("kinematic", friction)]["agreement"] == ""
+    with (out / "summary.csv").open(encoding="utf-8") as fh:
+        summary = {r["plant"]: r for r in csv.DictReader(fh)}
+    for engine in ("bullet", "mujoco"):
+        counts = (summary[engine][k] for k in ("agreeing", "ties", "disagreeing"))
+        assert tuple(counts) == ("1", "0", "1")

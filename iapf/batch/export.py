@@ -12,7 +12,7 @@ from iapf.batch.spec import RunSpec
 from iapf.batch.store import RunStore
 from iapf.batch.summary import GroupSummary, fill_deviations, summarize, write_summary_csv
 from iapf.batch.verdicts import judged_records
-from iapf.sim.record import batch_columns, write_runs_csv
+from iapf.sim.record import RunRecord, batch_columns, write_runs_csv
 
 
 @dataclass(frozen=True)
@@ -55,10 +55,16 @@ def export_batch(
     hashes = [s.run_hash for s in specs]
     pairs = fill_deviations(store, hashes, executor)
     rows = store.rows(hashes)
-    summaries = summarize(rows)
-    runs_csv, summary_csv = out / "runs.csv", out / "summary.csv"
     records = judged_records(store, specs, store.records(hashes))
+    verdicts = {r.run_hash: str(dict(r.extras)["agreement"]) for r in records if _judged(r)}
+    summaries = summarize(rows, verdicts)
+    runs_csv, summary_csv = out / "runs.csv", out / "summary.csv"
     write_runs_csv(runs_csv, records, batch_columns(records))
     write_summary_csv(summary_csv, summaries)
     made = write_figures(rows, out / "figures") if figures else []
     return Exported(runs_csv, summary_csv, tuple(made), tuple(summaries), pairs)
+
+
+def _judged(record: RunRecord) -> bool:
+    """Whether ``record`` carries the agreement verdict."""
+    return any(name == "agreement" for name, _ in record.extras)

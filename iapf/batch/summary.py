@@ -19,9 +19,9 @@ from __future__ import annotations
 import csv
 import math
 from collections import deque
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass, fields, replace
 from pathlib import Path
 from typing import Any, Final
 
@@ -162,6 +162,9 @@ class GroupSummary:
     frechet_max_m: float
     rms_mean_m: float
     rms_median_m: float
+    agreeing: int = 0
+    ties: int = 0
+    disagreeing: int = 0
 
 
 def _stats(values: Sequence[float]) -> tuple[float, float]:
@@ -230,10 +233,25 @@ def group_by(
     return dict(sorted(out.items(), key=lambda kv: str(kv[0])))
 
 
-def summarize(rows: Sequence[dict[str, Any]]) -> list[GroupSummary]:
-    """One :class:`GroupSummary` per planner × plant present in ``rows``."""
+def summarize(
+    rows: Sequence[dict[str, Any]], verdicts: Mapping[str, str] | None = None
+) -> list[GroupSummary]:
+    """One :class:`GroupSummary` per planner × plant present in ``rows``; ``verdicts``
+    (the ``agreement`` label by run hash) fills in the verdict counts."""
     groups = group_by(rows, lambda r: (r["planner"], r["plant"]))
-    return [summarize_group(g, *key) for key, g in groups.items()]
+    out = []
+    for key, group in groups.items():
+        summary = summarize_group(group, *key)
+        if verdicts:
+            labels = [verdicts[r["run_hash"]] for r in group if r["run_hash"] in verdicts]
+            summary = replace(
+                summary,
+                agreeing=labels.count("agrees"),
+                ties=labels.count("tie"),
+                disagreeing=sum(label not in ("agrees", "tie") for label in labels),
+            )
+        out.append(summary)
+    return out
 
 
 def swept_names(rows: Iterable[dict[str, Any]]) -> list[str]:
