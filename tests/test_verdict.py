@@ -98,7 +98,10 @@ def test_a_tie_is_reported_apart_and_probed_only_on_disagreement() -> None:
     # Following neither way of the ideal is still a disagreement, bistable or not.
     astray = judge(ideal, _run("bullet", 0.3, shift=0.5), probe=probe)
     assert astray.disagrees
-    assert "follows none of its ways" in astray.reason
+    assert "do not follow two of its ways" in astray.reason
+    # Two runs near the same way, yet apart from each other, are not a tie either.
+    above, below = _run("bullet", 0.3, shift=0.06), _run("mujoco", 0.3, shift=-0.06)
+    assert judge(above, below, probe=probe).agreement == "path"
     # A probe that finds the ideal steady leaves the disagreement standing.
     steady = judge(ideal, _run("bullet", 0.3, shift=1.0), probe=Branches)
     assert steady.disagrees

@@ -15,7 +15,7 @@ defaults :data:`TOLERANCES`):
 Two runs **agree** when all three parts hold. When they do not, the verdict is a
 **tie** if the ideal run is itself bistable: repeated from starts moved by about
 1 mm (:mod:`iapf.analysis.ties`), it changes outcome or path by more than the
-tolerances, and each run of the pair agrees with one of the ways the ideal takes.
+tolerances, and the two runs of the pair agree with two different ways the ideal takes.
 Which way the scene falls is then decided by round-off, not by contact dynamics.
 Ties are reported apart from disagreements. The probe is run only for a pair that
 would otherwise disagree.
@@ -276,9 +276,9 @@ def judge(
     probe
         Called only when the pair would disagree: the ideal run's branches
         (:func:`iapf.analysis.ties.tie_probe`). The pair is a tie when the ideal is
-        bistable and each run agrees with one of its branches (both runs need their
-        samples then): the plants took different ways round, each a way the ideal
-        itself takes.
+        bistable and the two runs agree with two different branches (both runs need
+        their samples then): the plants took different ways round, each a way the
+        ideal itself takes.
     tolerances
         The tolerance of each part.
     """
@@ -317,21 +317,22 @@ def judge(
         reason += f" ({physics})"
     branches = probe() if probe is not None else Branches()
     if branches.runs:
-        followed = [_branch(branches, run, tolerances) for run in (reference, other)]
-        if all(i is not None for i in followed):
-            why = f"tie: {branches.why}, each run follows one of its ways; differs by {reason}"
+        ways_a, ways_b = (_ways(branches, run, tolerances) for run in (reference, other))
+        if any(i != j for i in ways_a for j in ways_b):
+            why = f"tie: {branches.why}, the two runs follow two of its ways; differs by {reason}"
             return Agreement(False, frechet, why, TIE, rms, delta)
-        reason += f"; {branches.why}, but {other.plant} follows none of its ways"
+        reason += f"; {branches.why}, but the two runs do not follow two of its ways"
     label = "+".join(p for p in PARTS if p in failed)
     return Agreement(False, frechet, reason, label, rms, delta)
 
 
-def _branch(branches: Branches, run: Judged, tolerances: Tolerances) -> int | None:
-    """The index of the first branch ``run`` agrees with (None if none)."""
-    for i, branch in enumerate(branches.runs):
-        if judge(branch, run, tolerances=tolerances).agrees:
-            return i
-    return None
+def _ways(branches: Branches, run: Judged, tolerances: Tolerances) -> set[int]:
+    """The indices of the branches ``run`` agrees with."""
+    return {
+        i
+        for i, branch in enumerate(branches.runs)
+        if judge(branch, run, tolerances=tolerances).agrees
+    }
 
 
 def _physics_text(*runs: Judged) -> str:

@@ -8,6 +8,9 @@ The probe repeats the ideal (kinematic) run from starts moved by :data:`PROBE_OF
 them ends differently or leaves the unmoved ideal path by more than the path
 tolerance (:mod:`iapf.analysis.agreement`). One millimetre is far below what the
 verdict tolerates (0.10 m), so a scene that is not bistable gives the same run.
+A pair is then a tie only if its two runs follow two different ways of the ideal
+(:func:`iapf.analysis.agreement.judge`): a physics run that goes round the other side
+and also drifts from that way is still a disagreement.
 """
 
 from __future__ import annotations
