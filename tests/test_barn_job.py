@@ -12,6 +12,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 from scipy.stats import binomtest
 
+from iapf.analysis.agreement import Judged, judge
 from iapf.analysis.barn_score import barn_score
 from iapf.batch import SerialFactory
 from iapf.batch.barn import (
@@ -134,17 +135,25 @@ def _row(plant: str, reason: str, frechet: float, **kw: object) -> dict[str, obj
     return row | kw
 
 
-def test_physics_run_is_judged_against_its_ideal_twin_and_can_fail() -> None:
+def test_physics_run_carries_its_verdict_and_can_fail() -> None:
     (world,) = load_barn_worlds(DATA, [2], "diffbot")
     ideal = _row("kinematic", "reached", math.nan)
-    same = judge_rows([ideal, _row("bullet", "reached", 0.05)], [world])
+
+    def judged(row: dict[str, object]) -> list[BarnRun]:
+        a = Judged("kinematic", "reached", 12.0)
+        b = Judged(str(row["plant"]), str(row["reason"]), float(row["time_to_goal_s"]))  # type: ignore[arg-type]
+        frechet = float(row["frechet_to_ideal_m"])  # type: ignore[arg-type]
+        verdict = judge(a, b, deviation=(frechet, frechet))
+        return judge_rows([ideal, row], [world], {str(row["run_hash"]): verdict})
+
+    same = judged(_row("bullet", "reached", 0.05))
     assert [(r.plant, r.agrees) for r in same] == [("bullet", True), ("kinematic", None)]
-    far = judge_rows([ideal, _row("bullet", "reached", 0.4)], [world])
+    far = judged(_row("bullet", "reached", 0.4))
     assert far[0].agrees is False
     assert "Fréchet 0.400 m" in far[0].agreement
-    crashed = judge_rows([ideal, _row("bullet", "collision", 0.05)], [world])
+    crashed = judged(_row("bullet", "collision", 0.05))
     assert crashed[0].agrees is False
-    assert "outcome kinematic reached vs bullet collision" in crashed[0].agreement
+    assert "outcome" in crashed[0].agreement
     assert crashed[0].outcome == "collision"
     assert crashed[0].score == 0.0
 

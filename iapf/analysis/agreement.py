@@ -380,21 +380,6 @@ def judge_paths(
     )
 
 
-def judge_outcomes(
-    reference: tuple[str, str],
-    other: tuple[str, str],
-    frechet_m: float,
-    tolerance_m: float = FRECHET_TOLERANCE_M,
-) -> Agreement:
-    """Outcome and path only, from two runs' ``(plant, reason)`` and their Fréchet
-    distance [m]. It cannot see timing or ties: jobs judge stored runs with
-    :class:`iapf.batch.verdicts.TwinJudge`, which calls :func:`judge` on all three parts."""
-    (plant_a, reason_a), (plant_b, reason_b) = reference, other
-    a, b = Judged(plant_a, reason_a, math.nan), Judged(plant_b, reason_b, math.nan)
-    loose = Tolerances(frechet_m=tolerance_m).without_timing()
-    return judge(a, b, deviation=(frechet_m, 0.0), tolerances=loose)
-
-
 def verdict_rule(tolerances: Tolerances = TOLERANCES) -> str:
     """The verdict in one sentence, with its tolerances (for report pages)."""
     t = tolerances

@@ -9,9 +9,9 @@
 - :func:`barn_specs` is the batch's runs: world × planner × plant;
 - :func:`judge_rows` turns the store's rows into :class:`BarnRun` rows: the challenge's
   outcome, time and score (:mod:`iapf.analysis.barn_score`) and, for each physics
-  run, the package's agreement verdict against its ideal twin
-  (:func:`iapf.analysis.agreement.judge_outcomes`, on the Fréchet distance the batch
-  engine stores);
+  run, the package's agreement verdict against its ideal twin (the one every job
+  writes: :class:`iapf.batch.verdicts.TwinJudge`, through
+  :func:`iapf.batch.export.export_batch`);
 - :func:`summarize_barn` gives success, collision and timeout rates with 95% Wilson
   intervals, mean time and mean score per planner × plant;
 - :mod:`iapf.batch.barn_tables` writes them.
@@ -29,11 +29,11 @@ from typing import Any, Final
 import numpy as np
 import yaml
 
-from iapf.analysis.agreement import Agreement, judge_outcomes
+from iapf.analysis.agreement import Agreement
 from iapf.analysis.barn_score import OUTCOMES, judge_barn_run
 from iapf.batch.errors import BatchError
 from iapf.batch.spec import RunSpec
-from iapf.batch.summary import IDEAL_PLANT, wilson_interval
+from iapf.batch.summary import wilson_interval
 from iapf.core.outfile import write_output
 from iapf.world.barn import (
     PathClearance,
@@ -219,33 +219,16 @@ def barn_specs(
     ]
 
 
-def twin_verdicts(rows: Sequence[dict[str, Any]]) -> dict[str, Agreement]:
-    """The agreement verdict of every finished physics row against its ideal twin, by
-    run hash: the package's criterion on the Fréchet distance the batch engine stored
-    (:func:`iapf.analysis.agreement.judge_outcomes`)."""
-    done = [r for r in rows if r["status"] == "done"]
-    ideal = {r["pair_key"]: r for r in done if r["plant"] == IDEAL_PLANT}
-    verdicts = {}
-    for r in done:
-        twin = ideal.get(r["pair_key"]) if r["plant"] != IDEAL_PLANT else None
-        if twin is not None and math.isfinite(r["frechet_to_ideal_m"]):
-            verdicts[r["run_hash"]] = judge_outcomes(
-                (twin["plant"], twin["reason"]), (r["plant"], r["reason"]), r["frechet_to_ideal_m"]
-            )
-    return verdicts
-
-
 def judge_rows(
     rows: Sequence[dict[str, Any]],
     worlds: Sequence[BarnWorldInfo],
-    verdicts: Mapping[str, Agreement] | None = None,
+    verdicts: Mapping[str, Agreement],
 ) -> list[BarnRun]:
     """The store's finished rows of a BARN batch, judged by the challenge's rules, each
-    physics run with its verdict against the ideal twin (``verdicts`` by run hash;
-    :func:`twin_verdicts` of ``rows`` when not given)."""
+    physics run with its verdict against the ideal twin (``verdicts`` by run hash, as
+    :func:`iapf.batch.export.export_batch` judged them)."""
     by_name = {w.scenario.name: w for w in worlds}
     done = [r for r in rows if r["status"] == "done" and r["scenario"] in by_name]
-    found = twin_verdicts(rows) if verdicts is None else verdicts
     out = []
     for r in done:
         info = by_name[r["scenario"]]
@@ -257,7 +240,7 @@ def judge_rows(
             end_time_s=r["sim_time_s"],
             optimal_length_m=info.optimal_length_m,
         )
-        verdict = found.get(r["run_hash"])
+        verdict = verdicts.get(r["run_hash"])
         agrees = None if verdict is None else verdict.agrees
         why = "" if verdict is None else verdict.reason
         out.append(

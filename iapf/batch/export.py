@@ -2,18 +2,20 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass
 from pathlib import Path
+from types import MappingProxyType
 
+from iapf.analysis.agreement import Agreement
 from iapf.batch.figures import write_figures
 from iapf.batch.spec import RunSpec
 from iapf.batch.store import RunStore
 from iapf.batch.summary import GroupSummary, fill_deviations, summarize, write_summary_csv
-from iapf.batch.verdicts import judged_records
+from iapf.batch.verdicts import TwinJudge, with_verdict_columns
 from iapf.core.outfile import output_dir
-from iapf.sim.record import RunRecord, batch_columns, write_runs_csv
+from iapf.sim.record import batch_columns, write_runs_csv
 
 
 @dataclass(frozen=True)
@@ -30,6 +32,8 @@ class Exported:
         The rows of ``summary.csv``.
     deviations
         Ideal-vs-physics pairs newly computed.
+    verdicts
+        The agreement verdict of every judged physics run, by run hash.
     """
 
     runs_csv: Path
@@ -37,6 +41,7 @@ class Exported:
     figures: tuple[Path, ...]
     summaries: tuple[GroupSummary, ...]
     deviations: int
+    verdicts: Mapping[str, Agreement]
 
 
 def export_batch(
@@ -56,16 +61,14 @@ def export_batch(
     hashes = [s.run_hash for s in specs]
     pairs = fill_deviations(store, hashes, executor)
     rows = store.rows(hashes)
-    records = judged_records(store, specs, store.records(hashes))
-    verdicts = {r.run_hash: str(dict(r.extras)["agreement"]) for r in records if _judged(r)}
-    summaries = summarize(rows, verdicts)
+    stored = store.records(hashes)
+    verdicts = TwinJudge(store, specs, stored).against_ideal(stored)
+    records = with_verdict_columns(stored, verdicts)
+    summaries = summarize(rows, {h: v.agreement for h, v in verdicts.items()})
     runs_csv, summary_csv = out / "runs.csv", out / "summary.csv"
     write_runs_csv(runs_csv, records, batch_columns(records))
     write_summary_csv(summary_csv, summaries)
     made = write_figures(rows, output_dir(out, "figures")) if figures else []
-    return Exported(runs_csv, summary_csv, tuple(made), tuple(summaries), pairs)
-
-
-def _judged(record: RunRecord) -> bool:
-    """Whether ``record`` carries the agreement verdict."""
-    return any(name == "agreement" for name, _ in record.extras)
+    return Exported(
+        runs_csv, summary_csv, tuple(made), tuple(summaries), pairs, MappingProxyType(verdicts)
+    )

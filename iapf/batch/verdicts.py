@@ -127,11 +127,3 @@ def with_verdict_columns(
         extras = dict(record.extras) | found.columns()
         out.append(dataclasses.replace(record, extras=tuple(sorted(extras.items()))))
     return out
-
-
-def judged_records(
-    store: RunStore, specs: Sequence[RunSpec], records: Sequence[RunRecord]
-) -> list[RunRecord]:
-    """``records`` (stored runs of ``specs``) with every physics run's verdict columns."""
-    judge_ = TwinJudge(store, specs, records)
-    return with_verdict_columns(records, judge_.against_ideal(records))

@@ -121,7 +121,7 @@ def barn(
         )
         exported = export_batch(store, specs, out, figures=False)  # fills the deviations
         rows = store.rows(hashes)
-        runs = judge_rows(rows, worlds)
+        runs = judge_rows(rows, worlds, exported.verdicts)
         summaries = summarize_barn(runs, failed=sum(r["status"] != "done" for r in rows))
         written = write_barn_tables(out, runs, summaries, worlds)
         if config.figures and runs:
