@@ -8,9 +8,13 @@ from typing import Any
 import pytest
 import yaml
 
+from iapf.core.control import Command
 from iapf.core.errors import InputFileError
+from iapf.sim.plant import State
+from iapf.sim.registry import make_plant
 from iapf.world.assets import sim_assets_dir
 from iapf.world.robot import RobotSpec, load_robot_file, load_robot_spec
+from iapf.world.scenario import Scenario, scenario_from_mapping
 from iapf.world.yamlio import load_yaml_mapping
 
 JACKAL = load_robot_spec("jackal")
@@ -76,3 +80,63 @@ def test_the_unchanged_file_is_accepted(tmp_path: Any) -> None:
 def test_replace_validates_too() -> None:
     with pytest.raises(ValueError, match="wheelbase"):
         dataclasses.replace(JACKAL, wheelbase=0.0)
+
+
+def _scene(obstacles: list[dict[str, Any]], theta: float = 0.0) -> Scenario:
+    return scenario_from_mapping(
+        {
+            "name": "jackal",
+            "robot": "jackal",
+            "start": {"x": 0.0, "y": 0.0, "theta": theta},
+            "goal": {"x": 6.0, "y": 0.0},
+            "obstacles": obstacles,
+            "simulation": {"time_limit": 30.0},
+        }
+    )
+
+
+def _drive(plant_name: str, scenario: Scenario, command: Command, seconds: float) -> State:
+    plant = make_plant(plant_name)
+    try:
+        state = plant.reset(scenario)
+        dt = scenario.simulation.dt
+        for _ in range(round(seconds / dt)):
+            state = plant.step(command, dt)
+            if state.contact or state.fault:
+                break
+        return state
+    finally:
+        plant.close()
+
+
+PHYSICS = [
+    pytest.param("bullet", marks=pytest.mark.physics),
+    pytest.param("mujoco", marks=pytest.mark.mujoco),
+]
+
+
+@pytest.mark.parametrize("plant_name", PHYSICS)
+def test_the_four_wheels_drive_it_straight_and_the_turns_scrub(plant_name: str) -> None:
+    state = _drive(plant_name, _scene([]), Command(1.0, 0.0), 2.0)
+    assert state.fault is None
+    assert state.x == pytest.approx(1.75, abs=0.05)  # 0.5 s ramp at 2 m/s^2, then 1 m/s
+    assert abs(state.y) < 0.01
+    # Turning in place, the wheels scrub sideways: the base turns, but by less than the
+    # unicycle's 2 rad/s x 1 s (the wheel-speed mapper assumes rolling wheels).
+    spin = _drive(plant_name, _scene([]), Command(0.0, 2.0), 1.0)
+    assert spin.fault is None
+    assert 0.05 < spin.theta < 1.0
+
+
+@pytest.mark.parametrize("plant_name", PHYSICS)
+def test_the_physics_chassis_is_the_box(plant_name: str) -> None:
+    """An obstacle 3 cm off the long side: no contact standing, where the bounding circle
+    would touch; driving sideways is impossible, but a spin brings the corner round."""
+    beside = _scene([{"centre": [0.0, 0.32], "radius": 0.075}])
+    assert not _drive(plant_name, beside, Command(0.0, 0.0), 0.5).contact
+    assert _drive(plant_name, beside, Command(0.0, 2.0), 3.0).contact
+    ahead = _scene([{"centre": [0.60, 0.0], "radius": 0.075}])
+    hit = _drive(plant_name, ahead, Command(0.5, 0.0), 3.0)
+    assert hit.contact
+    # The nose (x = 0.254 m ahead of the centre) meets the obstacle's face at 0.525 m.
+    assert hit.x == pytest.approx(0.60 - 0.075 - 0.254, abs=0.03)

@@ -34,6 +34,9 @@ from iapf.world.scenario import Obstacle, Scenario
 
 #: Quaternion (x, y, z, w) of no rotation.
 IDENTITY = (0.0, 0.0, 0.0, 1.0)
+#: Largest force [N] the gear between a skid drive's front and rear wheel may carry:
+#: far above any traction force, so the coupling never gives.
+GEAR_FORCE = 1.0e4
 #: Obstacle colour in the GUI (RGBA).
 _OBSTACLE_RGBA = (0.8, 0.3, 0.2, 1.0)
 
@@ -183,7 +186,10 @@ def _robot(client: int, scenario: Scenario, urdf: Path) -> tuple[int, tuple[int,
     }
     wheels = (joints["left_wheel_joint"], joints["right_wheel_joint"])
     casters = [j for n, j in joints.items() if n.endswith("caster_joint")]
-    for link in wheels:
+    geared = []
+    if spec.drive == "skid":
+        geared = [joints[f"rear_{side}_wheel_joint"] for side in ("left", "right")]
+    for link in (*wheels, *geared):
         p.changeDynamics(
             robot,
             link,
@@ -213,12 +219,27 @@ def _robot(client: int, scenario: Scenario, urdf: Path) -> tuple[int, tuple[int,
     # force); the motor model drives the wheels through TORQUE_CONTROL.
     p.setJointMotorControlArray(
         robot,
-        list(wheels),
+        [*wheels, *geared],
         p.VELOCITY_CONTROL,
-        targetVelocities=[0.0, 0.0],
-        forces=[0.0, 0.0],
+        targetVelocities=[0.0] * (len(wheels) + len(geared)),
+        forces=[0.0] * (len(wheels) + len(geared)),
         physicsClientId=client,
     )
+    # A skid drive has one motor per side: each rear wheel is geared 1:1 to the wheel
+    # ahead of it (the Jackal's drive train), so a side turns as one.
+    for front, rear in zip(wheels, geared, strict=False):
+        gear = p.createConstraint(
+            robot,
+            front,
+            robot,
+            rear,
+            jointType=p.JOINT_GEAR,
+            jointAxis=(0.0, 1.0, 0.0),
+            parentFramePosition=(0.0, 0.0, 0.0),
+            childFramePosition=(0.0, 0.0, 0.0),
+            physicsClientId=client,
+        )
+        p.changeConstraint(gear, gearRatio=-1.0, maxForce=GEAR_FORCE, physicsClientId=client)
     return int(robot), (int(wheels[0]), int(wheels[1]))
 
 

@@ -57,6 +57,8 @@ def _friction(slide: float, rolling: float) -> str:
 
 def robot_body(spec: RobotSpec, scenario: Scenario) -> str:
     """The robot's ``<body>`` at the scenario's start pose (MJCF text)."""
+    if spec.drive == "skid":
+        return _skid_body(spec, scenario)
     phys, start = scenario.physics, scenario.start
     r, w, m = spec.wheel_radius, spec.wheel_width, spec.wheel_mass
     rb, hb, mb = spec.footprint_radius, spec.body_height, spec.body_mass
@@ -110,6 +112,68 @@ def robot_body(spec: RobotSpec, scenario: Scenario) -> str:
     return "\n".join(lines)
 
 
+def _skid_body(spec: RobotSpec, scenario: Scenario) -> str:
+    """A four-wheel skid-steer base, as :func:`iapf.physics.urdf.render_urdf` builds it:
+    the box chassis (centre of mass at its centre) and four wheel spheres."""
+    phys, start = scenario.physics, scenario.start
+    r, w, m = spec.wheel_radius, spec.wheel_width, spec.wheel_mass
+    hb, mb = spec.body_height, spec.body_mass
+    zb = body_centre_height(spec)
+    box = spec.footprint
+    if box.is_box:
+        length, width = spec.footprint_length, spec.footprint_width
+        inertia = (
+            mb * (width**2 + hb**2) / 12,
+            mb * (length**2 + hb**2) / 12,
+            mb * (length**2 + width**2) / 12,
+        )
+        chassis = f'type="box" size="{_v(box.half_length, box.half_width, hb / 2)}"'
+    else:
+        rb = spec.footprint_radius
+        side = mb * (3 * rb**2 + hb**2) / 12
+        inertia = (side, side, mb * rb**2 / 2)
+        chassis = f'type="cylinder" size="{_v(rb, hb / 2)}"'
+    wheel_side = m * (3 * r**2 + w**2) / 12
+    wheel_mu = phys.wheel_friction * phys.ground_friction
+    contact = f'contype="{_ROBOT}" conaffinity="{_ROBOT}"'
+    quat = _v(math.cos(0.5 * start.theta), 0.0, 0.0, math.sin(0.5 * start.theta))
+    lines = [
+        f'    <body name="robot" pos="{_v(start.x, start.y, r)}" quat="{quat}">',
+        '      <freejoint name="robot_free"/>',
+        f'      <inertial pos="{_v(0.0, 0.0, zb)}" mass="{_f(mb)}" diaginertia="{_v(*inertia)}"/>',
+        f'      <geom name="chassis" {chassis} pos="{_v(0.0, 0.0, zb)}" {contact}'
+        ' friction="0.5 0 0" mass="0"/>',
+    ]
+    for name, x, y in spec.wheel_offsets:
+        lines += [
+            f'      <body name="{name}_wheel" pos="{_v(x, y, 0.0)}">',
+            f'        <joint name="{name}_wheel_joint" type="hinge" axis="0 1 0"/>',
+            f'        <inertial pos="0 0 0" mass="{_f(m)}"'
+            f' diaginertia="{_v(wheel_side, m * r**2 / 2, wheel_side)}"/>',
+            f'        <geom name="{name}_wheel" type="sphere" size="{_f(r)}"'
+            f' {contact} condim="6" {_STIFF}'
+            f' {_friction(wheel_mu, spec.wheel_rolling_friction)} mass="0"/>',
+            "      </body>",
+        ]
+    lines.append("    </body>")
+    return "\n".join(lines)
+
+
+def _gears(spec: RobotSpec) -> list[str]:
+    """A skid drive's rear wheels turn with the wheel ahead (one motor per side)."""
+    if spec.drive != "skid":
+        return []
+    return [
+        "  <equality>",
+        *(
+            f'    <joint joint1="rear_{side}_wheel_joint" joint2="{side}_wheel_joint"'
+            ' polycoef="0 1 0 0 0"/>'
+            for side in ("left", "right")
+        ),
+        "  </equality>",
+    ]
+
+
 def _obstacles(scenario: Scenario) -> list[str]:
     half = 0.5 * scenario.physics.obstacle_height
     contact = f'contype="{_OBSTACLE}" conaffinity="{_OBSTACLE}"'
@@ -150,6 +214,7 @@ def render_mjcf(scenario: Scenario) -> str:
         *_obstacles(scenario),
         robot_body(spec, scenario),
         "  </worldbody>",
+        *_gears(spec),
         "  <actuator>",
         '    <motor name="left_motor" joint="left_wheel_joint" gear="1"/>',
         '    <motor name="right_motor" joint="right_wheel_joint" gear="1"/>',

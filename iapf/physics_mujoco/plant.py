@@ -144,7 +144,9 @@ class MujocoPlant(FaultSafeStep, Closing):
         self._wheel_q = (left, right)
         free = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "robot_free")
         self._free_q, self._free_v = int(model.jnt_qposadr[free]), int(model.jnt_dofadr[free])
-        robot_names = ("chassis", "rear_caster", "front_caster", "left_wheel", "right_wheel")
+        parts = ("rear_caster", "front_caster") if scenario.robot.drive != "skid" else ()
+        wheels = tuple(f"{name}_wheel" for name, _, _ in scenario.robot.wheel_offsets)
+        robot_names = ("chassis", *parts, *wheels)
         geom = mujoco.mjtObj.mjOBJ_GEOM
         self._robot_geoms = frozenset(mujoco.mj_name2id(model, geom, n) for n in robot_names)
         self._obstacle_geoms = frozenset(
