@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from types import SimpleNamespace
 
@@ -10,9 +11,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from iapf.core import dwa, robust
 from iapf.core.control import Command
 from iapf.core.errors import InputFileError
 from iapf.core.footprint import Footprint, box_disc_gap
+from iapf.core.planning import ObstacleView, Pose
+from iapf.core.shield import Shield, rollout_one
 from iapf.sim.metrics import compute_metrics
 from iapf.sim.plant import KinematicPlant
 from iapf.world.robot import load_robot_spec
@@ -165,3 +169,43 @@ def test_scenario_validation_uses_the_box_at_the_start_heading() -> None:
     _jackal_scene((0.0, 0.31))  # clear of the side: accepted
     with pytest.raises(InputFileError, match=r"start.*box 0\.508 x 0\.43 m"):
         _jackal_scene((0.0, 0.31), theta=math.pi / 2)  # the nose is in it
+
+
+def _beside() -> ObstacleView:
+    """One 0.075 m obstacle 2 cm off the Jackal's left side (robot at the origin, facing +x)."""
+    return ObstacleView(((0.0, 0.31),), (0.075,), ((0.0, 0.0),))
+
+
+def test_the_shield_judges_the_box() -> None:
+    scene = _jackal_scene((0.0, 0.31))
+    planner = robust.make(scene)
+    shield = planner.shield
+    assert shield.motion.box == BOX
+    still = Pose(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    ahead = Command(0.5, 0.0)  # slides along the obstacle, 2 cm clear all the way
+    assert shield.filter(still, ahead, _beside()) == ahead
+    spin = Command(0.0, 2.0)  # the corner swings into the obstacle
+    assert shield.filter(still, spin, _beside()) != spin
+    # The roll-out of the straight run keeps the box 2 cm clear; the bounding circle
+    # would call the same run a collision from its first step.
+    rows, nearest = shield.near(still, _beside(), 0.5)
+    assert nearest == pytest.approx(0.02)
+    assert rollout_one(still, ahead, rows, shield.motion, shield.params) == pytest.approx(0.02)
+    circle = Shield(dataclasses.replace(shield.motion, half_length=0.0, half_width=0.0))
+    rows, nearest = circle.near(still, _beside(), 0.5)
+    assert nearest < 0.0
+    assert rollout_one(still, ahead, rows, circle.motion, circle.params) < 0.0
+
+
+def test_dwa_judges_the_box_along_its_arcs() -> None:
+    scene = _jackal_scene((0.0, 0.31))
+    planner = dwa.make(scene)
+    assert planner.box == BOX
+    xs, ys = np.zeros((1, 2)), np.zeros((1, 2))
+    when = np.zeros((1, 2))
+    thetas = np.array([[0.0, math.pi / 2]])  # along the obstacle, then nose into it
+    gaps = planner._clearance(xs, ys, when, _beside(), thetas)
+    assert gaps[0, 0] == pytest.approx(0.02 - planner.params.safety)
+    assert gaps[0, 1] < 0.0
+    circle = dwa.DwaPlanner(BOX.radius, scene.controller, 2.0, 0.19, planner.params)
+    assert circle._clearance(xs, ys, when, _beside())[0, 0] < 0.0  # the circle: no passage

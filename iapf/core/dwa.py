@@ -25,6 +25,7 @@ import numpy as np
 from pydantic.dataclasses import dataclass as pdataclass
 
 from iapf.core.control import Command, ControllerParams
+from iapf.core.footprint import Footprint
 from iapf.core.numerics import wrap_angle
 from iapf.core.params import STRICT, param
 from iapf.core.planning import ObstacleView, Output, Pose
@@ -65,9 +66,12 @@ class DwaPlanner:
         wheel_speed_limit: float,
         half_track: float,
         params: DwaParams | None = None,
+        box: Footprint | None = None,
     ) -> None:
         self.params = params or DwaParams()
         self.footprint = footprint
+        #: A box footprint, checked along each arc at its heading (None: the circle).
+        self.box = box if box is not None and box.is_box else None
         self.controller = controller
         self.wheel_speed_limit = wheel_speed_limit
         self.half_track = half_track
@@ -106,9 +110,9 @@ class DwaPlanner:
         # dist: path length along each candidate's curvature before it meets an obstacle.
         length = np.arange(1, math.ceil(p.dist_cap / p.dist_step) + 1) * p.dist_step  # (M,)
         curvature = w / np.maximum(v, 1e-3)
-        xs, ys, _ = _arc(pose, curvature[:, None] * length[None, :], length[None, :], curvature)
+        xs, ys, ths = _arc(pose, curvature[:, None] * length[None, :], length[None, :], curvature)
         when = np.minimum(length[None, :] / np.maximum(v[:, None], 1e-3), p.horizon)
-        hit = self._clearance(xs, ys, when, obstacles) <= 0.0  # (N, M)
+        hit = self._clearance(xs, ys, when, obstacles, ths) <= 0.0  # (N, M)
         dist = np.where(hit.any(axis=1), length[np.argmax(hit, axis=1)] - p.dist_step, p.dist_cap)
         admissible = v <= np.sqrt(2.0 * np.maximum(dist, 0.0) * p.accel_v)
         # A pure turn (v = 0) never meets anything, however close it stands.
@@ -128,14 +132,21 @@ class DwaPlanner:
         return Command(speed, float(w[best]))
 
     def _clearance(
-        self, xs: np.ndarray, ys: np.ndarray, t: np.ndarray, view: ObstacleView
+        self,
+        xs: np.ndarray,
+        ys: np.ndarray,
+        t: np.ndarray,
+        view: ObstacleView,
+        thetas: np.ndarray | None = None,
     ) -> np.ndarray:
-        """Clearance of each point from every obstacle, moved on by ``t`` [s] [m],
-        the minimum over obstacles (shape of ``xs``)."""
+        """Clearance of each point (the robot there, at heading ``thetas``) from every
+        obstacle, moved on by ``t`` [s] [m], the minimum over obstacles (shape of ``xs``)."""
         if view.size == 0:
             return np.full(xs.shape, np.inf)
         c = np.asarray(view.centres, dtype=float)
         vel = np.asarray(view.velocities, dtype=float)
+        if self.box is not None and thetas is not None:
+            return self._box_clearance(xs, ys, thetas, t, c, vel, view)
         r = np.asarray(view.radii, dtype=float) + self.footprint + self.params.safety
         # Only obstacles that can come within reach of the arcs matter.
         hx, hy = float(xs[:, 0].mean()), float(ys[:, 0].mean())
@@ -149,6 +160,31 @@ class DwaPlanner:
             oy = c[k, 1] + vel[k, 1] * t
             best = np.minimum(best, np.hypot(xs - ox, ys - oy) - r[k])
         return best
+
+    def _box_clearance(
+        self,
+        xs: np.ndarray,
+        ys: np.ndarray,
+        thetas: np.ndarray,
+        t: np.ndarray,
+        c: np.ndarray,
+        vel: np.ndarray,
+        view: ObstacleView,
+    ) -> np.ndarray:
+        """:meth:`_clearance` for a box footprint: its gap at each arc pose, less safety."""
+        box = self.box
+        assert box is not None
+        r = np.asarray(view.radii, dtype=float) + self.params.safety
+        hx, hy = float(xs[:, 0].mean()), float(ys[:, 0].mean())
+        span = float(np.max(np.hypot(xs - hx, ys - hy)))
+        drift = np.hypot(vel[:, 0], vel[:, 1]) * float(np.max(t))
+        keep = np.hypot(c[:, 0] - hx, c[:, 1] - hy) - r - box.radius - drift <= span + 0.1
+        c, vel, r = c[keep], vel[keep], r[keep]
+        if not len(r):
+            return np.full(xs.shape, np.inf)
+        centres = c + vel * t[..., None, None] if vel.any() else c  # moved on by t
+        gaps: np.ndarray = box.gaps(xs, ys, thetas, centres, r).min(axis=-1)
+        return gaps
 
 
 def _arc(
@@ -179,4 +215,5 @@ def make(scenario: Any) -> DwaPlanner:
         robot.max_wheel_speed * robot.wheel_radius,
         0.5 * robot.track,
         DwaParams(accel_v=robot.a_max, accel_omega=robot.alpha_max),
+        robot.footprint,
     )

@@ -201,6 +201,7 @@ def make(scenario: Any) -> RobustPlanner:
     spec (an :class:`iapf.world.scenario.Scenario`; typed loosely so the core imports
     no world)."""
     robot, ctrl = scenario.robot, scenario.controller
+    outline = robot.footprint
     motion = Motion(
         footprint=robot.footprint_radius,
         v_max=min(ctrl.v_max, robot.v_max),
@@ -209,5 +210,9 @@ def make(scenario: Any) -> RobustPlanner:
         alpha_max=robot.alpha_max,
         rim_speed=robot.max_wheel_speed * robot.wheel_radius,
         half_track=0.5 * robot.track,
+        half_length=outline.half_length,
+        half_width=outline.half_width,
     )
-    return RobustPlanner(robot.footprint_radius, ctrl, motion=motion)
+    # A box footprint: the field keeps its inscribed circle clear (the robot can pass
+    # wherever that fits at some heading) and the shield checks the box itself.
+    return RobustPlanner(outline.inscribed, ctrl, motion=motion)

@@ -32,6 +32,7 @@ from pydantic.dataclasses import dataclass as pdataclass
 
 from iapf.core.clearance import SCAN_UP_TO
 from iapf.core.control import Command
+from iapf.core.footprint import Footprint
 from iapf.core.params import STRICT, param
 from iapf.core.planning import ObstacleView, Pose
 
@@ -61,6 +62,19 @@ class Motion:
     alpha_max: float = param(4.0, "rad/s^2", "Angular acceleration limit", gt=0)
     rim_speed: float = param(1.0, "m/s", "Wheel rim speed limit (speed x wheel radius)", gt=0)
     half_track: float = param(0.15, "m", "Half the wheel separation", gt=0)
+    half_length: float = param(
+        0.0, "m", "Half length of a box footprint (0: the footprint is the circle)", ge=0
+    )
+    half_width: float = param(
+        0.0, "m", "Half width of a box footprint (0: the footprint is the circle)", ge=0
+    )
+
+    @property
+    def box(self) -> Footprint | None:
+        """The box footprint, or None when the footprint is the circle."""
+        if self.half_length <= 0.0:
+            return None
+        return Footprint(self.footprint, self.half_length, self.half_width)
 
 
 def rollout_clearance(
@@ -81,7 +95,7 @@ def rollout_clearance(
         Candidate commands [m/s], [rad/s], shape (N,).
     obstacles
         Rows ``[x, y, vx, vy, r + footprint]`` now [m, m/s], shape (K, 5), as
-        :meth:`Shield.near` gives them.
+        :meth:`Shield.near` gives them (``r`` alone for a box footprint).
 
     Returns
     -------
@@ -97,6 +111,7 @@ def rollout_clearance(
     cv = np.full(v.shape, pose.v)
     cw = np.full(v.shape, pose.omega)
     c, vel, r = obstacles[:, 0:2], obstacles[:, 2:4], obstacles[:, 4]
+    box = motion.box
     worst = np.full(v.shape, np.inf)
     for i in range(1, n_steps + 1):
         cv = cv + np.clip(v - cv, -motion.a_max * dt, motion.a_max * dt)
@@ -104,6 +119,10 @@ def rollout_clearance(
         th = th + cw * dt
         x = x + cv * np.cos(th) * dt
         y = y + cv * np.sin(th) * dt
+        if box is not None:
+            gap = box.gaps(x, y, th, c + vel * (i * dt), r)  # (N, K)
+            worst = np.minimum(worst, gap.min(axis=1))
+            continue
         ox = c[:, 0] + vel[:, 0] * (i * dt)  # (K,)
         oy = c[:, 1] + vel[:, 1] * (i * dt)
         gap = np.hypot(x[:, None] - ox[None, :], y[:, None] - oy[None, :]) - r[None, :]
@@ -140,6 +159,12 @@ class Shield:
         """Rows ``[x, y, vx, vy, r + footprint]`` of the obstacles a robot at most
         ``speed`` [m/s] fast can come within the margin of, and the clearance now [m]."""
         m, p = self.motion, self.params
+        box = m.box
+        if box is not None:  # the box's own gap; rows carry the bare radius
+            c, vel, r = self.arrays(obstacles)
+            gaps = box.gaps(pose.x, pose.y, pose.theta, c, r)
+            near = gaps <= (speed + np.hypot(vel[:, 0], vel[:, 1])) * p.horizon + p.margin
+            return np.column_stack((c[near], vel[near], r[near])).tolist(), float(gaps.min())
         if obstacles.size <= SCAN_UP_TO:  # plain floats: NumPy's call cost would dominate
             rows, nearest = [], math.inf
             for (cx, cy), radius, (vx, vy) in zip(*obstacles, strict=True):
@@ -191,8 +216,13 @@ def rollout_one(
     """:func:`rollout_clearance` of one command, on Python floats (the usual case:
     NumPy's per-call cost would exceed the arithmetic on a handful of obstacles).
 
-    ``obstacles`` are rows ``[x, y, vx, vy, r + footprint]`` [m, m/s].
+    ``obstacles`` are rows ``[x, y, vx, vy, r + footprint]`` [m, m/s] (``r`` alone for
+    a box footprint, whose gap is measured by :mod:`iapf.core.footprint`).
     """
+    if motion.box is not None:
+        rows = np.asarray(obstacles, dtype=float).reshape(-1, 5)
+        one = (np.array([command.v]), np.array([command.omega]))
+        return float(rollout_clearance(pose, *one, rows, motion, params)[0])
     n_steps = max(1, math.ceil(params.horizon / params.step))
     dt = params.horizon / n_steps
     x, y, th, cv, cw = pose.x, pose.y, pose.theta, pose.v, pose.omega
