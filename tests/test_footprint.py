@@ -209,3 +209,16 @@ def test_dwa_judges_the_box_along_its_arcs() -> None:
     assert gaps[0, 1] < 0.0
     circle = dwa.DwaPlanner(BOX.radius, scene.controller, 2.0, 0.19, planner.params)
     assert circle._clearance(xs, ys, when, _beside())[0, 0] < 0.0  # the circle: no passage
+
+
+def test_dwa_admits_a_pure_turn_only_while_the_box_stays_clear() -> None:
+    planner = dwa.make(_jackal_scene((0.0, 0.31)))
+    still = Pose(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    turns = np.array([-1.0, 0.0, 1.0])
+    # Either way round, a corner (0.333 m out) sweeps through the obstacle 0.235 m off.
+    assert planner._spin_clear(still, turns, _beside()).tolist() == [False, True, False]
+    far = ObstacleView(((0.0, 1.0),), (0.075,), ((0.0, 0.0),))
+    assert planner._spin_clear(still, turns, far).tolist() == [True, True, True]
+    # So, standing there, it never chooses to turn in place.
+    command = planner.choose(still, (0.0, 3.0), _beside())  # goal straight to the left
+    assert command.v > 0.0 or command.omega == 0.0

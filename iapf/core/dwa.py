@@ -115,8 +115,20 @@ class DwaPlanner:
         hit = self._clearance(xs, ys, when, obstacles, ths) <= 0.0  # (N, M)
         dist = np.where(hit.any(axis=1), length[np.argmax(hit, axis=1)] - p.dist_step, p.dist_cap)
         admissible = v <= np.sqrt(2.0 * np.maximum(dist, 0.0) * p.accel_v)
-        # A pure turn (v = 0) never meets anything, however close it stands.
-        admissible |= v <= 1e-9
+        if self.box is None:
+            # A pure turn (v = 0) never meets a circle, however close it stands.
+            admissible |= v <= 1e-9
+        else:
+            # A box: the command is held for one replan period before braking starts,
+            # so that stretch counts against the room; it sweeps its corners as it
+            # turns, so it must also stop turning before the heading at which the arc
+            # meets an obstacle; and a pure turn is admissible only while the headings
+            # it sweeps, stopping included, stay clear.
+            room = np.maximum(dist - v * p.replan, 0.0)
+            admissible = v <= np.sqrt(2.0 * room * p.accel_v)
+            turn_room = np.maximum(np.abs(curvature) * dist - np.abs(w) * p.replan, 0.0)
+            admissible &= np.abs(w) <= np.sqrt(2.0 * turn_room * p.accel_omega)
+            admissible = np.where(v <= 1e-9, self._spin_clear(pose, w, obstacles), admissible)
         # heading: alignment with the goal after one horizon of the command.
         end_x, end_y, end_theta = _arc(pose, w * p.horizon, v * p.horizon, curvature)
         bearing = np.arctan2(goal[1] - end_y, goal[0] - end_x)
@@ -127,6 +139,10 @@ class DwaPlanner:
             + p.velocity_weight * v / self.controller.v_max
         )
         best = int(np.argmax(np.where(admissible, score, -np.inf)))
+        if self.box is not None and not admissible.any():
+            # Nothing is admissible: brake hardest, the slowest and least turning
+            # candidate (a box that turns sweeps its corners).
+            best = int(np.lexsort((np.abs(w), v))[0])
         # Near the goal, slow so the robot does not circle it: v <= k_ρ ρ (as Eq. 13 does).
         speed = min(float(v[best]), self.controller.k_rho * rho)
         return Command(speed, float(w[best]))
@@ -160,6 +176,20 @@ class DwaPlanner:
             oy = c[k, 1] + vel[k, 1] * t
             best = np.minimum(best, np.hypot(xs - ox, ys - oy) - r[k])
         return best
+
+    def _spin_clear(self, pose: Pose, w: np.ndarray, view: ObstacleView) -> np.ndarray:
+        """Whether turning in place at each ``w`` for one horizon, then stopping at the
+        angular acceleration limit, keeps the box clear, or, inside the safety margin
+        already, no closer than now (shape of ``w``)."""
+        p = self.params
+        sweep = np.abs(w) * p.horizon + w**2 / (2.0 * p.accel_omega)
+        fractions = np.linspace(0.0, 1.0, 9)
+        headings = pose.theta + np.sign(w)[:, None] * sweep[:, None] * fractions[None, :]
+        xs = np.full(headings.shape, pose.x)
+        ys = np.full(headings.shape, pose.y)
+        gaps = self._clearance(xs, ys, np.zeros(headings.shape), view, headings)
+        clear: np.ndarray = gaps.min(axis=1) >= np.minimum(gaps[:, 0], 0.0)
+        return clear
 
     def _box_clearance(
         self,
