@@ -14,7 +14,7 @@ import math
 import pybullet as p
 
 from iapf.physics.frames import yaw_of
-from iapf.physics.world import World
+from iapf.physics.world import SCAN_UP_TO, World
 from iapf.sim.plant import State
 from iapf.world.robot import RobotSpec
 from iapf.world.scenario import Scenario
@@ -22,9 +22,6 @@ from iapf.world.scenario import Scenario
 #: Slack [m] added to :func:`touch_reach` for round-off in the pose and the obstacles'
 #: positions.
 TOUCH_SLACK = 0.02
-#: Above this many obstacles one query for all the robot's contacts is cheaper than a
-#: distance test per obstacle.
-SCAN_UP_TO = 16
 
 
 def touch_reach(spec: RobotSpec, tip_angle: float) -> float:

@@ -37,6 +37,16 @@ IDENTITY = (0.0, 0.0, 0.0, 1.0)
 #: Largest force [N] the gear between a skid drive's front and rear wheel may carry:
 #: far above any traction force, so the coupling never gives.
 GEAR_FORCE = 1.0e4
+#: Above this many obstacles one query for all the robot's contacts is cheaper than a
+#: distance test per obstacle (:class:`iapf.physics.readback.Readback`); and above this
+#: many static obstacles they are built as a few static bodies of up to
+#: :data:`CYLINDERS_PER_BODY` cylinders each, neighbours together (Bullet updates every
+#: body's bounds each step: 209 separate static cylinders make a step of the robot
+#: about 4x as costly as none). Up to it each obstacle stays a body of its own, as the
+#: paper's scenes have always been simulated.
+SCAN_UP_TO = 16
+#: Most cylinders PyBullet puts in one compound collision shape.
+CYLINDERS_PER_BODY = 16
 #: Obstacle colour in the GUI (RGBA).
 _OBSTACLE_RGBA = (0.8, 0.3, 0.2, 1.0)
 
@@ -52,7 +62,8 @@ class World:
     robot, ground
         Body ids.
     obstacles
-        Body id of each scenario obstacle, in scenario order.
+        Body id of each scenario obstacle, in scenario order (static obstacles beyond
+        :data:`SCAN_UP_TO` share one body).
     moving
         ``(body id, obstacle index)`` of each moving obstacle (kinematic, velocity set),
         placed where :attr:`motion` has it.
@@ -120,8 +131,20 @@ def build_world(client: int, scenario: Scenario, urdf: Path, *, visual: bool = F
     ground = p.createMultiBody(0.0, plane, physicsClientId=client)
     p.changeDynamics(ground, -1, lateralFriction=phys.ground_friction, physicsClientId=client)
     half = 0.5 * phys.obstacle_height
+    still = [k for k, o in enumerate(scenario.obstacles) if not o.moving]
+    body_of: dict[int, int] = {}
+    if len(still) > SCAN_UP_TO:
+        for group in _neighbours(scenario.obstacles, still):
+            field = _static_field(
+                client,
+                [scenario.obstacles[k] for k in group],
+                phys.obstacle_height,
+                visual=visual,
+            )
+            body_of.update(dict.fromkeys(group, field))
     ids = tuple(
-        _obstacle(client, o, phys.obstacle_height, visual=visual) for o in scenario.obstacles
+        body_of[k] if k in body_of else _obstacle(client, o, phys.obstacle_height, visual=visual)
+        for k, o in enumerate(scenario.obstacles)
     )
     motion = scenario.motion
     moving = tuple((body, k) for k, body in enumerate(ids) if motion.moving[k])
@@ -139,6 +162,44 @@ def build_world(client: int, scenario: Scenario, urdf: Path, *, visual: bool = F
         com_offset=(float(com[0]), float(com[1]), float(com[2])),
         half_height=half,
     )
+
+
+def _neighbours(obstacles: tuple[Obstacle, ...], indices: list[int]) -> list[list[int]]:
+    """``indices`` split into groups of at most :data:`CYLINDERS_PER_BODY` neighbours:
+    halved at the median along the wider side of their bounding box, recursively."""
+    if len(indices) <= CYLINDERS_PER_BODY:
+        return [indices]
+    xs = [obstacles[k].centre[0] for k in indices]
+    ys = [obstacles[k].centre[1] for k in indices]
+    axis = 0 if max(xs) - min(xs) >= max(ys) - min(ys) else 1
+    ordered = sorted(indices, key=lambda k: (obstacles[k].centre[axis], k))
+    half = len(ordered) // 2
+    return _neighbours(obstacles, ordered[:half]) + _neighbours(obstacles, ordered[half:])
+
+
+def _static_field(client: int, obstacles: list[Obstacle], height: float, *, visual: bool) -> int:
+    """One static body (mass 0) of up to :data:`CYLINDERS_PER_BODY` vertical cylinders."""
+    count = len(obstacles)
+    radii = [o.radius for o in obstacles]
+    where = [(o.centre[0], o.centre[1], 0.5 * height) for o in obstacles]
+    shape = p.createCollisionShapeArray(
+        [p.GEOM_CYLINDER] * count,
+        radii=radii,
+        lengths=[height] * count,
+        collisionFramePositions=where,
+        physicsClientId=client,
+    )
+    look = -1
+    if visual:
+        look = p.createVisualShapeArray(
+            [p.GEOM_CYLINDER] * count,
+            radii=radii,
+            lengths=[height] * count,
+            visualFramePositions=where,
+            rgbaColors=[_OBSTACLE_RGBA] * count,
+            physicsClientId=client,
+        )
+    return int(p.createMultiBody(0.0, shape, look, physicsClientId=client))
 
 
 def _obstacle(client: int, obs: Obstacle, height: float, *, visual: bool) -> int:
@@ -252,7 +313,7 @@ def closest_clearance(world: World, max_distance: float = 100.0) -> float:
     obstacle is farther than ``max_distance`` [m].
     """
     best = math.inf
-    for body in world.obstacles:
+    for body in dict.fromkeys(world.obstacles):  # each body once, in order
         points = p.getClosestPoints(
             world.robot,
             body,

@@ -12,9 +12,10 @@ import difflib
 import math
 import re
 from pathlib import Path
-from typing import Final, Literal
+from types import MappingProxyType
+from typing import Any, Final, Literal
 
-from pydantic import model_validator
+from pydantic import SerializerFunctionWrapHandler, model_serializer, model_validator
 from pydantic.dataclasses import dataclass
 
 from iapf.core.errors import FieldValueError, InputFileError
@@ -29,6 +30,18 @@ _ROBOT_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]*")
 #: Casters' centre distance ahead of and behind the axle, as a fraction of the
 #: footprint radius (the URDF puts them there; :class:`RobotSpec` checks they fit).
 CASTER_SETBACK: Final = 0.75
+
+
+#: The drive-layout fields' defaults (a two-wheel base with a circular footprint).
+LAYOUT_DEFAULTS: Final = MappingProxyType(
+    {
+        "drive": "differential",
+        "wheelbase": 0.0,
+        "footprint_length": 0.0,
+        "footprint_width": 0.0,
+        "ground_clearance": 0.03,
+    }
+)
 
 
 @dataclass(frozen=True, config=STRICT)
@@ -108,6 +121,17 @@ class RobotSpec:
     ground_clearance: float = param(
         0.03, "m", "Gap between the chassis bottom and flat ground", gt=0
     )
+
+    @model_serializer(mode="wrap")
+    def _omit_default_layout(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:
+        """Plain data without the layout fields a two-wheel base leaves at their defaults,
+        so a scenario's content hash (its files' names) is what it was before the
+        fields existed; loading the data back gives the same spec."""
+        data: dict[str, Any] = handler(self)
+        for name, default in LAYOUT_DEFAULTS.items():
+            if name in data and data[name] == default:
+                del data[name]
+        return data
 
     @property
     def footprint(self) -> Footprint:
