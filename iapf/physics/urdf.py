@@ -43,6 +43,7 @@ from iapf.world.body import (  # the body layout the URDF and the MJCF share
     FRONT_CASTER_GAP,
     body_centre_height,
     caster_offset,
+    chassis_inertia,
 )
 from iapf.world.robot import RobotSpec
 
@@ -167,19 +168,11 @@ def _render_skid(spec: RobotSpec) -> str:
     r, w, m = spec.wheel_radius, spec.wheel_width, spec.wheel_mass
     hb, mb = spec.body_height, spec.body_mass
     zb = body_centre_height(spec)
-    box = spec.footprint
-    if box.is_box:
-        length, width = spec.footprint_length, spec.footprint_width
-        body_i = (
-            mb * (width**2 + hb**2) / 12,
-            mb * (length**2 + hb**2) / 12,
-            mb * (length**2 + width**2) / 12,
-        )
-        body_geom = f'<box size="{_vec(length, width, hb)}"/>'
+    body_i = chassis_inertia(spec)
+    if spec.footprint.is_box:
+        body_geom = f'<box size="{_vec(spec.footprint_length, spec.footprint_width, hb)}"/>'
     else:
-        rb = spec.footprint_radius
-        body_i = (mb * (3 * rb**2 + hb**2) / 12, mb * (3 * rb**2 + hb**2) / 12, mb * rb**2 / 2)
-        body_geom = f'<cylinder radius="{_f(rb)}" length="{_f(hb)}"/>'
+        body_geom = f'<cylinder radius="{_f(spec.footprint_radius)}" length="{_f(hb)}"/>'
     wheel_side = m * (3 * r**2 + w**2) / 12
     wheel_i = (wheel_side, m * r**2 / 2, wheel_side)
     lay = f"{_f(math.pi / 2)} 0 0"

@@ -29,6 +29,7 @@ from iapf.world.body import (
     FRONT_CASTER_GAP,
     body_centre_height,
     caster_offset,
+    chassis_inertia,
 )
 from iapf.world.robot import RobotSpec
 from iapf.world.scenario import Scenario
@@ -60,11 +61,10 @@ def robot_body(spec: RobotSpec, scenario: Scenario) -> str:
     if spec.drive == "skid":
         return _skid_body(spec, scenario)
     phys, start = scenario.physics, scenario.start
-    r, w, m = spec.wheel_radius, spec.wheel_width, spec.wheel_mass
+    r = spec.wheel_radius
     rb, hb, mb = spec.footprint_radius, spec.body_height, spec.body_mass
     zb = body_centre_height(spec)
     side = mb * (3 * rb**2 + hb**2) / 12
-    wheel_side = m * (3 * r**2 + w**2) / 12
     ground = phys.ground_friction
     wheel_mu = phys.wheel_friction * ground
     caster_mu = phys.caster_friction * ground
@@ -94,9 +94,19 @@ def robot_body(spec: RobotSpec, scenario: Scenario) -> str:
             f' {_STIFF} mass="0"/>',
             "      </body>",
         ]
-    for name, sign in (("left", 1.0), ("right", -1.0)):
+    lines += _wheels(spec, contact, wheel_mu)
+    lines.append("    </body>")
+    return "\n".join(lines)
+
+
+def _wheels(spec: RobotSpec, contact: str, wheel_mu: float) -> list[str]:
+    """The driven wheels' bodies, at :attr:`RobotSpec.wheel_offsets` (MJCF lines)."""
+    r, w, m = spec.wheel_radius, spec.wheel_width, spec.wheel_mass
+    wheel_side = m * (3 * r**2 + w**2) / 12
+    lines = []
+    for name, x, y in spec.wheel_offsets:
         lines += [
-            f'      <body name="{name}_wheel" pos="{_v(0.0, sign * spec.track / 2, 0.0)}">',
+            f'      <body name="{name}_wheel" pos="{_v(x, y, 0.0)}">',
             f'        <joint name="{name}_wheel_joint" type="hinge" axis="0 1 0"/>',
             f'        <inertial pos="0 0 0" mass="{_f(m)}"'
             f' diaginertia="{_v(wheel_side, m * r**2 / 2, wheel_side)}"/>',
@@ -108,54 +118,33 @@ def robot_body(spec: RobotSpec, scenario: Scenario) -> str:
             f' {_friction(wheel_mu, spec.wheel_rolling_friction)} mass="0"/>',
             "      </body>",
         ]
-    lines.append("    </body>")
-    return "\n".join(lines)
+    return lines
 
 
 def _skid_body(spec: RobotSpec, scenario: Scenario) -> str:
     """A four-wheel skid-steer base, as :func:`iapf.physics.urdf.render_urdf` builds it:
     the box chassis (centre of mass at its centre) and four wheel spheres."""
     phys, start = scenario.physics, scenario.start
-    r, w, m = spec.wheel_radius, spec.wheel_width, spec.wheel_mass
     hb, mb = spec.body_height, spec.body_mass
     zb = body_centre_height(spec)
     box = spec.footprint
     if box.is_box:
-        length, width = spec.footprint_length, spec.footprint_width
-        inertia = (
-            mb * (width**2 + hb**2) / 12,
-            mb * (length**2 + hb**2) / 12,
-            mb * (length**2 + width**2) / 12,
-        )
         chassis = f'type="box" size="{_v(box.half_length, box.half_width, hb / 2)}"'
     else:
-        rb = spec.footprint_radius
-        side = mb * (3 * rb**2 + hb**2) / 12
-        inertia = (side, side, mb * rb**2 / 2)
-        chassis = f'type="cylinder" size="{_v(rb, hb / 2)}"'
-    wheel_side = m * (3 * r**2 + w**2) / 12
+        chassis = f'type="cylinder" size="{_v(spec.footprint_radius, hb / 2)}"'
     wheel_mu = phys.wheel_friction * phys.ground_friction
     contact = f'contype="{_ROBOT}" conaffinity="{_ROBOT}"'
     quat = _v(math.cos(0.5 * start.theta), 0.0, 0.0, math.sin(0.5 * start.theta))
     lines = [
-        f'    <body name="robot" pos="{_v(start.x, start.y, r)}" quat="{quat}">',
+        f'    <body name="robot" pos="{_v(start.x, start.y, spec.wheel_radius)}" quat="{quat}">',
         '      <freejoint name="robot_free"/>',
-        f'      <inertial pos="{_v(0.0, 0.0, zb)}" mass="{_f(mb)}" diaginertia="{_v(*inertia)}"/>',
+        f'      <inertial pos="{_v(0.0, 0.0, zb)}" mass="{_f(mb)}"'
+        f' diaginertia="{_v(*chassis_inertia(spec))}"/>',
         f'      <geom name="chassis" {chassis} pos="{_v(0.0, 0.0, zb)}" {contact}'
         ' friction="0.5 0 0" mass="0"/>',
+        *_wheels(spec, contact, wheel_mu),
+        "    </body>",
     ]
-    for name, x, y in spec.wheel_offsets:
-        lines += [
-            f'      <body name="{name}_wheel" pos="{_v(x, y, 0.0)}">',
-            f'        <joint name="{name}_wheel_joint" type="hinge" axis="0 1 0"/>',
-            f'        <inertial pos="0 0 0" mass="{_f(m)}"'
-            f' diaginertia="{_v(wheel_side, m * r**2 / 2, wheel_side)}"/>',
-            f'        <geom name="{name}_wheel" type="sphere" size="{_f(r)}"'
-            f' {contact} condim="6" {_STIFF}'
-            f' {_friction(wheel_mu, spec.wheel_rolling_friction)} mass="0"/>',
-            "      </body>",
-        ]
-    lines.append("    </body>")
     return "\n".join(lines)
 
 

@@ -31,3 +31,19 @@ def caster_offset(spec: RobotSpec) -> tuple[float, float, float]:
     Its bottom touches the ground when the robot stands on flat ground.
     """
     return (-CASTER_SETBACK * spec.footprint_radius, 0.0, spec.caster_radius - spec.wheel_radius)
+
+
+def chassis_inertia(spec: RobotSpec) -> tuple[float, float, float]:
+    """Principal moments of a skid base's chassis about its centre [kg m^2]: a solid
+    box of the footprint (or a cylinder of the footprint radius), ``body_height`` tall."""
+    mb, hb = spec.body_mass, spec.body_height
+    if spec.footprint.is_box:
+        length, width = spec.footprint_length, spec.footprint_width
+        return (
+            mb * (width**2 + hb**2) / 12,
+            mb * (length**2 + hb**2) / 12,
+            mb * (length**2 + width**2) / 12,
+        )
+    rb = spec.footprint_radius
+    side = mb * (3 * rb**2 + hb**2) / 12
+    return (side, side, mb * rb**2 / 2)
