@@ -12,6 +12,7 @@ from iapf.core.control import Command
 from iapf.core.errors import InputFileError
 from iapf.sim.plant import State
 from iapf.sim.registry import make_plant
+from iapf.sim.wheels import skid_slip
 from iapf.world.assets import sim_assets_dir
 from iapf.world.robot import RobotSpec, load_robot_file, load_robot_spec
 from iapf.world.scenario import Scenario, scenario_from_mapping
@@ -140,3 +141,18 @@ def test_the_physics_chassis_is_the_box(plant_name: str) -> None:
     assert hit.contact
     # The nose (x = 0.254 m ahead of the centre) meets the obstacle's face at 0.525 m.
     assert hit.x == pytest.approx(0.60 - 0.075 - 0.254, abs=0.03)
+
+
+def test_skid_slip_leaves_the_scrub_out_and_sees_spinning_wheels() -> None:
+    # Turning in place: the sides' rims run at ±u, the base does not move along.
+    assert skid_slip(0.098, -5.0, 5.0, 0.0) == 0.0
+    # Both sides spinning at 10 rad/s, the base stuck: all of it is slip.
+    assert skid_slip(0.098, 10.0, 10.0, 0.0) == pytest.approx(0.98)
+    assert skid_slip(0.098, 10.0, 10.0, 0.98) == pytest.approx(0.0)
+
+
+@pytest.mark.parametrize("plant_name", PHYSICS)
+def test_a_full_rate_turn_is_no_slip_fault(plant_name: str) -> None:
+    """At the spec's omega_max the wheels scrub hard, which is no loss of traction."""
+    state = _drive(plant_name, _scene([]), Command(0.0, JACKAL.omega_max), 3.0)
+    assert state.fault is None

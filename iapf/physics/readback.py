@@ -16,6 +16,7 @@ import pybullet as p
 from iapf.physics.frames import yaw_of
 from iapf.physics.world import SCAN_UP_TO, World
 from iapf.sim.plant import State
+from iapf.sim.wheels import skid_slip
 from iapf.world.robot import RobotSpec
 from iapf.world.scenario import Scenario
 
@@ -65,6 +66,7 @@ class Readback:
         self.com_offset = world.com_offset
         self.radius = spec.wheel_radius
         self.half_track = 0.5 * spec.track
+        self.skid = spec.drive == "skid"
         self.tip_angle = phys.tip_angle
         self.cos_tip = math.cos(phys.tip_angle)
         self.slip_threshold = phys.slip_threshold
@@ -156,7 +158,8 @@ class Readback:
         )
 
     def wheel_slip(self, theta: float) -> float:
-        """Larger of the two wheels' slip [m/s]: rim speed minus ground speed along the heading.
+        """Larger of the two wheels' slip [m/s]: rim speed minus ground speed along the heading
+        (a skid base: :func:`iapf.sim.wheels.skid_slip`, its scrub left out).
 
         A wheel centre at lateral offset ``s`` from the centre of mass (left +) moves
         along the heading at ``v_fwd − ω_z s`` while the robot is upright. Also
@@ -175,6 +178,8 @@ class Readback:
             self.peak_skid = skid
         self.wheel_speeds = (left[1], right[1])
         self.wheel_angles = (left[0], right[0])
+        if self.skid:
+            return skid_slip(self.radius, left[1], right[1], forward)
         slip_left = abs(left[1] * self.radius - (forward - wz * (self.half_track - cy)))
         slip_right = abs(right[1] * self.radius - (forward + wz * (self.half_track + cy)))
         return float(max(slip_left, slip_right))

@@ -24,7 +24,7 @@ from iapf.sim.motor import WheelDrives
 from iapf.sim.plant import State
 from iapf.sim.sensing import PoseSensor
 from iapf.sim.timing import substeps
-from iapf.sim.wheels import WheelMapper
+from iapf.sim.wheels import WheelMapper, skid_slip
 from iapf.world.scenario import Scenario
 
 
@@ -258,10 +258,13 @@ class MujocoPlant(FaultSafeStep, Closing):
         self.peak_skid = max(self.peak_skid, skid)
         dl, dr = self._wheel_dofs
         half, radius = 0.5 * spec.track, spec.wheel_radius
-        slip = max(
-            abs(float(data.qvel[dl]) * radius - (forward - wz * half)),
-            abs(float(data.qvel[dr]) * radius - (forward + wz * half)),
-        )
+        if spec.drive == "skid":
+            slip = skid_slip(radius, float(data.qvel[dl]), float(data.qvel[dr]), forward)
+        else:
+            slip = max(
+                abs(float(data.qvel[dl]) * radius - (forward - wz * half)),
+                abs(float(data.qvel[dr]) * radius - (forward + wz * half)),
+            )
         self.peak_slip = max(self.peak_slip, slip)
         if slip <= phys.slip_threshold:
             self._slip_since = None

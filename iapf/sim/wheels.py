@@ -74,6 +74,18 @@ class WheelMapper:
         return self.radius * 0.5 * (right + left), self.radius * (right - left) / self.track
 
 
+def skid_slip(radius: float, left: float, right: float, forward: float) -> float:
+    """A skid base's traction slip [m/s]: mean rim speed of the two sides against the
+    base's forward speed.
+
+    Turning, a skid base's wheels slip by design (they scrub: the base turns less than
+    ``r (ω_R − ω_L) / track``), in opposite senses on the two sides; that part cancels
+    in the mean. What is left grows when the wheels spin without moving the base
+    along, which is what the slip fault is for.
+    """
+    return abs(radius * 0.5 * (left + right) - forward)
+
+
 def turn_radius(v: float, omega: float) -> float:
     """Radius of the arc driven at (v, ω) [m]; inf for a straight line, 0 for a spin."""
     if omega == 0.0:
