@@ -8,10 +8,14 @@
    is how every obstacle was built before.
 2. The turn a skid-steer base makes of a commanded turn: the base's mean turn rate
    over the last second of 3 s at (v, ω), against ω, on each engine.
+3. With ``--runs``: whole runs of a planner (default ``iapf-robust``) in the BARN
+   worlds shipped with the tests (``tests/data/barn``), on Bullet and MuJoCo: the
+   real-time factor on CPU time, and without the planner's share (timed apart).
 
 Usage::
 
-    python scripts/clutter_speed.py [ROBOT]      # default jackal
+    python scripts/clutter_speed.py [ROBOT]                  # default jackal
+    python scripts/clutter_speed.py ROBOT --runs [PLANNER]
 """
 
 from __future__ import annotations
@@ -25,10 +29,13 @@ import mujoco
 import pybullet as p
 
 from iapf.core.control import Command
+from iapf.core.planning import Planner
 from iapf.physics.urdf import committed_urdf_path
 from iapf.physics.world import build_world, configure
 from iapf.physics_mujoco.mjcf import render_mjcf
-from iapf.sim.registry import make_plant
+from iapf.sim.loop import simulate
+from iapf.sim.registry import make_planner, make_plant
+from iapf.world.barn import barn_scenario, world_indices
 from iapf.world.scenario import Scenario, scenario_from_mapping
 
 
@@ -113,6 +120,49 @@ def turn_ratio(robot: str, plant_name: str, command: Command) -> float:
         plant.close()
 
 
+class TimedPlanner:
+    """A planner whose calls are timed (CPU seconds in :attr:`spent`)."""
+
+    def __init__(self, inner: Planner) -> None:
+        self.inner, self.spent = inner, 0.0
+        self.name, self.output = inner.name, inner.output
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self.inner, name)
+
+    def _timed(self, method: str, *args: Any) -> Any:
+        started = time.process_time()
+        try:
+            return getattr(self.inner, method)(*args)
+        finally:
+            self.spent += time.process_time() - started
+
+    def command(self, *args: Any) -> Any:
+        return self._timed("command", *args)
+
+    def force(self, *args: Any) -> Any:
+        return self._timed("force", *args)
+
+
+def runs(robot: str, planner: str, folder: str = "tests/data/barn") -> None:
+    print(f"robot {robot}, {planner}; load average {os.getloadavg()[0]:.1f}")
+    for index in world_indices(folder):
+        scenario = barn_scenario(folder, index, robot)
+        for name in ("bullet", "mujoco"):
+            plant = make_plant(name)
+            timed = TimedPlanner(make_planner(planner, scenario))
+            started = time.process_time()
+            result = simulate(scenario, timed, plant)  # type: ignore[arg-type]
+            spent = time.process_time() - started
+            plant.close()
+            sim = float(result.trajectory.t[-1])
+            print(
+                f"world {index} {name}: {result.reason} after {sim:.1f} s; "
+                f"{sim / spent:.1f}x real time, {sim / (spent - timed.spent):.1f}x without "
+                f"the planner ({timed.spent / spent:.0%} of the CPU)"
+            )
+
+
 def main(robot: str) -> None:
     print(f"robot {robot}; load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs")
     print("cylinders  bullet us/step  bullet separate  mujoco us/step")
@@ -128,4 +178,9 @@ def main(robot: str) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1] if len(sys.argv) > 1 else "jackal")
+    args = sys.argv[1:]
+    if "--runs" in args:
+        at = args.index("--runs")
+        runs(args[0] if at > 0 else "jackal", args[at + 1] if len(args) > at + 1 else "iapf-robust")
+    else:
+        main(args[0] if args else "jackal")
