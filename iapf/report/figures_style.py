@@ -5,9 +5,13 @@ from __future__ import annotations
 from collections.abc import Mapping
 from pathlib import Path
 from types import MappingProxyType
+from typing import Any
 
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+
+from iapf.core.outfile import open_binary_output
+from iapf.core.text import visible
 
 #: Default resolution of saved figures [dots per inch].
 DPI = 120
@@ -23,6 +27,28 @@ PLANNER_STYLE: Mapping[str, tuple[str, str]] = MappingProxyType(
 _EXTRA_COLOURS = ("tab:purple", "tab:orange", "tab:brown", "tab:pink", "tab:olive", "tab:cyan")
 
 OBSTACLE_COLOUR = "0.35"
+
+#: Colour and legend label per plant, so every figure names the plant that made a path;
+#: another plant (a plug-in) gets :func:`plant_style`'s fallback.
+PLANT_STYLE: Mapping[str, tuple[str, str]] = MappingProxyType(
+    {
+        "kinematic": ("tab:blue", "ideal (kinematic)"),
+        "bullet": ("tab:orange", "physics (PyBullet)"),
+        "mujoco": ("tab:green", "physics (MuJoCo)"),
+    }
+)
+
+
+def plant_style(plant: str) -> tuple[str, str]:
+    """Colour and legend label of ``plant`` (:data:`PLANT_STYLE`, else purple and its name)."""
+    return PLANT_STYLE.get(plant, ("tab:purple", f"physics ({plain(plant)})"))
+
+
+def plain(text: str) -> str:
+    """``text`` shown as written (controls made visible, :func:`iapf.core.text.visible`):
+    a ``$`` would start matplotlib's mathtext (and a name
+    such as ``a $\\bad{$ b`` would fail to draw), so each is escaped."""
+    return visible(text).replace("$", r"\$")
 
 
 def planner_style(planner: str, index: int) -> tuple[str, str]:
@@ -43,5 +69,14 @@ def save_png(fig: Figure, path: Path | str, dpi: int) -> Path:
     """Save ``fig`` as a PNG at ``path`` (parents created); returns the path."""
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=dpi, format="png")
+    with open_binary_output(out) as handle:
+        fig.savefig(handle, dpi=dpi, format="png")
     return out
+
+
+def save_figure(fig: Any, path: Path, dpi: int) -> Path:
+    """Save a figure as a PNG at ``path`` without the Software tag (stable bytes), through
+    :func:`iapf.core.outfile.open_output`; returns the path."""
+    with open_binary_output(path) as handle:
+        fig.savefig(handle, dpi=dpi, format="png", metadata={"Software": None})
+    return path
