@@ -98,6 +98,7 @@ def test_file_names_are_safe_and_same_named_scenarios_stay_apart(tmp_path: Path)
     a = _scenario(tmp_path / "in", "twin", 5.0)
     b = _scenario(tmp_path / "in", "twin", 6.0)
     out = tmp_path / "deep" / "out"
+    out.parent.mkdir()
     ev = evaluate(_config(evil, a, b, figures=True), out, workers=0)
     outside = [p for p in tmp_path.rglob("*.png") if out not in p.parents]
     assert outside == []

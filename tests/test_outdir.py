@@ -24,7 +24,7 @@ def _output(folder: Path, job: dict[str, object], files: dict[str, str]) -> Path
     return folder
 
 
-def test_check_out_refuses_a_file_a_path_under_a_file_and_creates_the_rest(
+def test_check_out_refuses_a_file_a_path_under_a_file_and_creates_the_leaf(
     tmp_path: Path,
 ) -> None:
     file = tmp_path / "file"
@@ -33,7 +33,10 @@ def test_check_out_refuses_a_file_a_path_under_a_file_and_creates_the_rest(
         check_out(file)
     with pytest.raises(OutputError, match="which is a file"):
         check_out(file / "sub" / "out")
-    assert check_out(tmp_path / "new" / "deep").is_dir()
+    assert check_out(tmp_path / "new").is_dir()
+    with pytest.raises(OutputError, match="does not exist"):  # only the leaf is created
+        check_out(tmp_path / "missing" / "deep")
+    assert not (tmp_path / "missing").exists()
 
 
 @pytest.mark.skipif(os.geteuid() == 0, reason="root writes through permissions")

@@ -7,9 +7,11 @@ name starts with ``_`` are helpers, not subcommands.
 
 from __future__ import annotations
 
+import errno
 import importlib
 import logging
 import pkgutil
+import sqlite3
 import sys
 from collections.abc import Sequence
 
@@ -20,6 +22,8 @@ from iapf.core.text import visible
 
 #: Exit status after Ctrl-C (128 + SIGINT), as a shell reports it.
 INTERRUPTED = 130
+#: OS errors that mean the disk (or the user's quota) is full.
+_FULL = frozenset({errno.ENOSPC, errno.EDQUOT})
 
 
 def build_parser() -> Parser:
@@ -55,4 +59,21 @@ def main(argv: Sequence[str] | None = None) -> int:
         # files already written stay; a batch resumes from its store when run again
         print("iapf: interrupted", file=sys.stderr)
         return INTERRUPTED
+    except (OSError, sqlite3.OperationalError) as exc:
+        full = getattr(exc, "errno", None) in _FULL or "disk is full" in str(exc)
+        if not full:
+            raise
+        print(f"iapf: error: {_disk_full(args)}", file=sys.stderr)
+        return 2
     return status
+
+
+def _disk_full(args: object) -> str:
+    """The one line for a disk that filled up while a job wrote its outputs."""
+    out = getattr(args, "out", None)
+    where = f"writing to {visible(str(out))}" if out is not None else "writing the outputs"
+    return (
+        f"no space left on the device while {where}; what was written before is kept "
+        "whole (a batch keeps its finished runs): free some space and run the same "
+        "command again"
+    )

@@ -9,7 +9,6 @@ reported with that subcommand's usage, not the top-level one.
 from __future__ import annotations
 
 import argparse
-import difflib
 import re
 import sys
 from collections.abc import Iterable, Sequence
@@ -30,9 +29,39 @@ class _Formatter(argparse.RawDescriptionHelpFormatter, argparse.ArgumentDefaults
         return super()._get_help_string(action)
 
 
+def edit_distance(a: str, b: str) -> int:
+    """Insertions, deletions, substitutions and swaps of neighbours turning ``a`` into ``b``."""
+    prev2: list[int] = []
+    prev = list(range(len(b) + 1))
+    for i, ca in enumerate(a, start=1):
+        row = [i] + [0] * len(b)
+        for j, cb in enumerate(b, start=1):
+            row[j] = min(prev[j] + 1, row[j - 1] + 1, prev[j - 1] + (ca != cb))
+            if i > 1 and j > 1 and ca == b[j - 2] and a[i - 2] == cb:
+                row[j] = min(row[j], prev2[j - 2] + 1)
+        prev2, prev = prev, row
+    return prev[-1]
+
+
+def closest(word: str, known: Iterable[str]) -> list[str]:
+    """The names of ``known`` fewest edits from ``word``, in alphabetical order.
+
+    Only names within a third of the word's length (at least one edit) count, so a
+    word like nothing known gets no names; of those, only the ones at the smallest
+    distance are kept (``rn`` -> ``run``, not ``barn`` too). Case is ignored.
+    """
+    reach = max(1, len(word) // 3)
+    scored = {name: edit_distance(word.lower(), name.lower()) for name in set(known)}
+    near = {name: d for name, d in scored.items() if d <= reach}
+    if not near:
+        return []
+    best = min(near.values())
+    return sorted(name for name, d in near.items() if d == best)
+
+
 def suggest(word: str, known: Iterable[str]) -> str:
     """`` (did you mean 'X'?)`` for the names of ``known`` closest to ``word``, or ``""``."""
-    close = difflib.get_close_matches(word, list(known), n=2, cutoff=0.6)
+    close = closest(word, known)
     if not close:
         return ""
     return " (did you mean " + " or ".join(f"'{c}'" for c in close) + "?)"

@@ -1,7 +1,9 @@
 """Output folders: checked before any work, never mixed, and cleared only of our own files.
 
 :func:`check_out` refuses an ``--out`` that cannot be an output folder (an existing
-file, a path under a file, a folder that cannot be written) and creates it.
+file, a path under a file, a folder whose parent does not exist, a folder that cannot
+be written) and creates it: only the folder itself, so a mistyped path never leaves a
+tree of new folders behind.
 :func:`prepare_out` decides whether a folder already holding files may be used:
 
 - empty (or new): yes;
@@ -41,13 +43,14 @@ class OutputError(IapfError):
 
 
 def check_out(out: Path) -> Path:
-    """Refuse an unusable output folder, else create it; returns ``out``.
+    """Refuse an unusable output folder, else create it (the folder only, never its
+    missing parents); returns ``out``.
 
     Raises
     ------
     OutputError
-        ``out`` is an existing non-folder, lies under a file, or cannot be created
-        or written.
+        ``out`` is an existing non-folder, lies under a file, has a missing parent
+        folder, or cannot be created or written.
     """
     out = Path(out)
     if out.exists() and not out.is_dir():
@@ -57,8 +60,13 @@ def check_out(out: Path) -> Path:
             if not parent.is_dir():
                 raise OutputError(f"--out {out}: lies under {parent}, which is a file")
             break
+    if not out.is_dir() and not out.parent.is_dir():
+        # only the leaf is created: a mistyped path must not leave a tree of folders
+        raise OutputError(
+            f"--out {out}: its parent folder {out.parent} does not exist; create it first"
+        )
     try:
-        out.mkdir(parents=True, exist_ok=True)
+        out.mkdir(exist_ok=True)
         with tempfile.TemporaryFile(dir=out):
             pass
     except OSError as exc:

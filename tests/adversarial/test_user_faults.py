@@ -101,9 +101,37 @@ def test_two_runs_of_different_scenes_in_one_folder_both_succeed(tmp_path: Path)
 
 
 def test_a_mistyped_subcommand_gets_the_closest_name() -> None:
+    # 'rn' is one edit from 'run' and two from 'barn': only the closest is offered
     done = iapf(["rn", "EN1"])
     assert done.returncode == 2
     assert "did you mean 'run'?" in done.stderr
+    assert "barn" not in done.stderr.split("did you mean", 1)[1]
+    # 'banch' is one edit from both 'batch' and 'bench': both, in alphabetical order
+    tie = iapf(["banch"])
+    assert tie.returncode == 2
+    assert "did you mean 'batch' or 'bench'?" in tie.stderr
+
+
+def test_the_closest_names_do_not_depend_on_the_order_they_are_known_in() -> None:
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    from iapf.cli._parser import closest
+
+    names = st.lists(st.text("abcdefr", min_size=1, max_size=8), min_size=1, max_size=8)
+
+    @settings(max_examples=200, deadline=None)
+    @given(st.text("abcdefr", min_size=1, max_size=8), names, st.randoms())
+    def check(word: str, known: list[str], rng: object) -> None:
+        shuffled = list(known)
+        rng.shuffle(shuffled)  # type: ignore[attr-defined]
+        found = closest(word, known)
+        assert found == closest(word, shuffled)
+        assert found == sorted(set(found))
+        if word in known:  # a known name is its own closest, alone
+            assert found == [word]
+
+    check()
 
 
 def test_a_mistyped_option_gets_the_closest_option_and_the_subcommand_usage() -> None:
@@ -414,3 +442,101 @@ def test_verbose_lists_every_problem_of_a_file(tmp_path: Path) -> None:
     loud = iapf(["-v", "run", str(scene), "--out", str(tmp_path / "b")])
     assert loud.returncode == 2
     assert "also goal.y: required field is missing" in loud.stderr
+
+
+# -- item 9: a disk that fills up mid-batch -----------------------------------------------
+
+#: Runs the batch twice on a small tmpfs of its own (a private mount namespace): first on
+#: 200 KiB, which fills after a run or two of the four, then on 20 MiB. Prints each exit
+#: status and the store's rows in between; the first run's stderr goes to "$4", outside
+#: the full disk, and is printed last.
+_FULL_DISK = """
+set -u
+mount -t tmpfs -o size=200k tmpfs "$1"
+cd "$1"
+"$2" -m iapf batch --random 4 --plants kinematic --planners iapf --workers 0 --quiet --out b \\
+    >/dev/null 2>"$4"
+echo "first=$?"
+"$2" "$3" b
+mount -o remount,size=20m "$1"
+"$2" -m iapf batch --random 4 --plants kinematic --planners iapf --workers 0 --quiet --out b \\
+    >/dev/null 2>/dev/null
+echo "second=$?"
+"$2" "$3" b
+cat "$4" >&2
+"""
+
+#: Prints, for a batch folder, each stored run's status and whether its trajectory file
+#: is there and matches the sha256 its row holds.
+_STORE_ROWS = """
+import hashlib, json, sqlite3, sys
+from pathlib import Path
+out = Path(sys.argv[1])
+query = "SELECT status, trajectory, sha256 FROM runs"
+rows = sqlite3.connect(out / "runs.sqlite").execute(query).fetchall()
+def whole(rel, digest):
+    path = out / rel
+    return path.is_file() and hashlib.sha256(path.read_bytes()).hexdigest() == digest
+print(json.dumps([[status, whole(rel, digest)] for status, rel, digest in rows]))
+"""
+
+
+def _can_mount_tmpfs(where: Path) -> bool:
+    import shutil
+    import subprocess
+
+    if shutil.which("unshare") is None:
+        return False
+    probe = ["unshare", "-rm", "sh", "-c", f"mount -t tmpfs -o size=64k tmpfs {where}"]
+    return subprocess.run(probe, capture_output=True, check=False).returncode == 0
+
+
+def test_a_disk_full_mid_batch_is_one_line_and_the_store_stays_usable(tmp_path: Path) -> None:
+    import subprocess
+    import sys
+
+    mnt = tmp_path / "mnt"
+    mnt.mkdir()
+    if not _can_mount_tmpfs(mnt):
+        pytest.skip("no private mount namespace here (unshare -rm) to hold a small tmpfs")
+    (tmp_path / "full.sh").write_text(_FULL_DISK, encoding="utf-8")
+    (tmp_path / "rows.py").write_text(_STORE_ROWS, encoding="utf-8")
+    script = [str(tmp_path / n) for n in ("full.sh", "rows.py", "first.err")]
+    done = subprocess.run(
+        ["unshare", "-rm", "sh", script[0], str(mnt), sys.executable, *script[1:]],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        check=False,
+        cwd=ROOT,
+    )
+    lines = done.stdout.splitlines()
+    assert lines[0] == "first=2", done.stdout + done.stderr
+    assert "Traceback" not in done.stderr
+    err = [ln for ln in done.stderr.splitlines() if ln.strip()]
+    assert len(err) == 1, done.stderr
+    assert "no space left" in err[0]
+    kept = json.loads(lines[1])
+    assert 0 < len(kept) < 4  # it failed mid-batch, after some runs were stored
+    assert all(row == ["done", True] for row in kept)  # each stored run is whole
+    assert lines[2] == "second=0", done.stdout
+    again = json.loads(lines[3])
+    assert len(again) == 4
+    assert all(row == ["done", True] for row in again)
+
+
+@pytest.mark.parametrize("command", [["field", "EN1"], ["run", "EN1"]])
+def test_an_out_whose_parent_is_missing_is_refused_and_creates_nothing(
+    tmp_path: Path, command: list[str]
+) -> None:
+    deep = tmp_path / "a" / "new" / "dir"
+    done = iapf([*command, "--out", str(deep)])
+    assert done.returncode == 2
+    line = one_line(done)
+    assert str(deep.parent) in line
+    assert "does not exist" in line
+    assert not (tmp_path / "a").exists()  # no folder made on the way
+    # the folder itself is still created when its parent exists
+    leaf = iapf([*command, "--out", str(tmp_path / "leaf")])
+    assert leaf.returncode == 0, leaf.stderr
+    assert (tmp_path / "leaf").is_dir()
