@@ -192,11 +192,13 @@ def _pulled_length(points: Sequence[tuple[float, float]], discs: Sequence[Any]) 
 
 @dataclass(frozen=True)
 class StudyRow:
-    """One planner x plant of the study (rates in [0, 1], times in s)."""
+    """One planner x plant of the study (rates in [0, 1], times in s; ``failed``: runs
+    that ended in an error or a fault rather than an outcome, counted in ``runs``)."""
 
     planner: str
     plant: str
     runs: int
+    failed: int
     successes: int
     success_rate: float
     ci95_low: float
@@ -227,6 +229,7 @@ def study_table(rows: Sequence[dict[str, Any]], shortest: dict[str, float]) -> l
                 planner=planner,
                 plant=plant,
                 runs=n,
+                failed=n - len(done),
                 successes=wins,
                 success_rate=wins / n if n else math.nan,
                 ci95_low=low,
@@ -264,13 +267,13 @@ def success_by_count(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
 def markdown_table(table: Sequence[StudyRow]) -> str:
     """The study table as Markdown (what the README and docs/planners.md quote)."""
     lines = [
-        "| planner | plant | runs | success | 95 % CI | collisions | time to goal (median) "
-        "| path / shortest (median, p90) |",
-        "|---|---|---:|---:|---|---:|---:|---|",
+        "| planner | plant | runs | failed | success | 95 % CI | collisions "
+        "| time to goal (median) | path / shortest (median, p90) |",
+        "|---|---|---:|---:|---:|---|---:|---:|---|",
     ]
     for r in sorted(table, key=lambda r: (r.plant, -r.success_rate, r.planner)):
         lines.append(
-            f"| {r.planner} | {r.plant} | {r.runs} | {r.success_rate:.3f} | "
+            f"| {r.planner} | {r.plant} | {r.runs} | {r.failed} | {r.success_rate:.3f} | "
             f"{r.ci95_low:.3f}-{r.ci95_high:.3f} | {r.collision_rate:.3f} | "
             f"{r.time_to_goal_median_s:.1f} s | {r.path_ratio_median:.3f}, {r.path_ratio_p90:.3f} |"
         )

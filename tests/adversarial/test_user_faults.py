@@ -540,3 +540,90 @@ def test_an_out_whose_parent_is_missing_is_refused_and_creates_nothing(
     leaf = iapf([*command, "--out", str(tmp_path / "leaf")])
     assert leaf.returncode == 0, leaf.stderr
     assert (tmp_path / "leaf").is_dir()
+
+
+# -- item 8: the study counts failed runs per planner --------------------------------------
+
+FACTORY_RAISES = """
+def make(scenario):
+    raise RuntimeError("this factory always breaks")
+"""
+
+
+def _table_rows(markdown: str) -> dict[str, dict[str, str]]:
+    lines = [ln for ln in markdown.splitlines() if ln.startswith("|")]
+    header = [c.strip() for c in lines[0].strip("|").split("|")]
+    rows = [
+        dict(zip(header, (c.strip() for c in ln.strip("|").split("|")), strict=True))
+        for ln in lines[2:]
+    ]
+    return {r["planner"]: r for r in rows}
+
+
+@pytest.mark.slow
+def test_the_study_table_counts_the_failed_runs_of_each_planner(tmp_path: Path) -> None:
+    site = plugin_site(
+        tmp_path / "site", "toy-raise", "toy_raise", FACTORY_RAISES, "breaks = toy_raise:make"
+    )
+    out = tmp_path / "s"
+    args = ["study", "--planners", "breaks,iapf", "--plants", "kinematic", "--scenes-per-count"]
+    args += ["2", "--max-obstacles", "1", "--workers", "0", "--quiet", "--out", str(out)]
+    done = iapf(args, env={"PYTHONPATH": str(site)})
+    assert done.returncode == 0, done.stderr
+    rows = _table_rows((out / "study.md").read_text(encoding="utf-8"))
+    assert rows["breaks"]["runs"] == "2"
+    assert rows["breaks"]["failed"] == "2"
+    assert rows["iapf"]["failed"] == "0"  # the working planner is not charged with them
+    csv_header = (out / "study.csv").read_text(encoding="utf-8").splitlines()[0].split(",")
+    assert "failed" in csv_header
+
+
+# -- item 8: docs/plugins.md says what a broken plug-in does, and it does it ----------------
+
+NOT_CALLABLE = "make = 3\n"
+_BATCH_ONE = ["batch", "--random", "1", "--plants", "kinematic", "--workers", "0", "--quiet"]
+
+
+@pytest.mark.parametrize(
+    ("point", "source"),
+    [("broken = toy_reg:make", NOT_CALLABLE), ("broken = toy_reg", NOT_CALLABLE)],
+    ids=["not callable", "not module:attribute"],
+)
+@pytest.mark.parametrize("command", ["run", "batch"])
+def test_a_registration_problem_is_exit_2_before_any_run(
+    tmp_path: Path, point: str, source: str, command: str
+) -> None:
+    site = plugin_site(tmp_path / "site", "toy-reg", "toy_reg", source, point)
+    out = tmp_path / "o"
+    args = (
+        ["run", "EN1", "--planner", "broken"]
+        if command == "run"
+        else [*_BATCH_ONE, "--planners", "broken"]
+    )
+    done = iapf([*args, "--out", str(out)], env={"PYTHONPATH": str(site)})
+    assert done.returncode == 2
+    assert "'broken'" in one_line(done)
+    assert not out.exists()  # nothing ran
+    assert "exits with status 2" in (ROOT / "docs" / "plugins.md").read_text(encoding="utf-8")
+
+
+def test_a_factory_that_raises_is_exit_2_for_run_and_a_failed_run_in_a_batch(
+    tmp_path: Path,
+) -> None:
+    site = plugin_site(
+        tmp_path / "site", "toy-raise", "toy_raise", FACTORY_RAISES, "breaks = toy_raise:make"
+    )
+    env = {"PYTHONPATH": str(site)}
+    run = iapf(["run", "EN1", "--planner", "breaks", "--out", str(tmp_path / "r")], env=env)
+    assert run.returncode == 2
+    assert "this factory always breaks" in one_line(run)
+    out = tmp_path / "b"
+    batch = iapf([*_BATCH_ONE, "--planners", "breaks,iapf", "--out", str(out)], env=env)
+    assert batch.returncode == 0, batch.stderr
+    import csv
+
+    with (out / "runs.csv").open(encoding="utf-8") as fh:
+        rows = {r["planner"]: r for r in csv.DictReader(fh)}
+    assert rows["breaks"]["status"] == "failed"
+    assert "this factory always breaks" in rows["breaks"]["error"]
+    assert rows["iapf"]["status"] == "done"
