@@ -118,3 +118,81 @@ def test_the_documented_table_is_the_table_in_the_code() -> None:
     inside = text.split("<!-- caps-table -->\n", 1)[1].split("<!-- /caps-table -->", 1)[0]
     assert inside == caps_markdown()
     assert len(CAPS) >= 15
+
+
+# -- manifest values refused through reproduce (a tampered manifest) -------------------------
+
+#: Each tampered manifest value: (job, dotted path under job.config, value, fragment of the line).
+TAMPERED = {
+    "max_attempts": ("batch", "scene.max_attempts", 10**9, "less than or equal to 100000"),
+    "arena width": ("batch", "scene.width", 1e6, "less than or equal to 1000"),
+    "arena height": ("batch", "scene.height", 1e6, "less than or equal to 1000"),
+    "grid resolution": ("batch", "scene.grid_resolution", 1e-9, "at most 10,000,000 are allowed"),
+    "random": ("batch", "random", 10**7, "less than or equal to 100000"),
+    "scenes_per_count": ("study", "scenes_per_count", 10**9, "less than or equal to 10000"),
+}
+
+
+def _tampered(source: Path, dest: Path, path: str, value: object) -> Path:
+    import shutil
+
+    shutil.copytree(source, dest)
+    manifest = json.loads((dest / "manifest.json").read_text(encoding="utf-8"))
+    node = manifest["job"]["config"]
+    *parents, leaf = path.split(".")
+    for key in parents:
+        node = node[key]
+    assert leaf in node  # the field exists: the tampering changes a value, adds nothing
+    node[leaf] = value
+    (dest / "manifest.json").write_text(json.dumps(manifest), encoding="utf-8")
+    return dest
+
+
+@pytest.fixture(scope="module")
+def reproduced(
+    tmp_path_factory: pytest.TempPathFactory,
+) -> dict[str, tuple[dict[str, object], Path]]:
+    """Each tampered folder reproduced (forked), with the folder it was asked to write."""
+    tmp = tmp_path_factory.mktemp("tampered")
+    study = ["study", "--planners", "iapf", "--plants", "kinematic", "--scenes-per-count", "1"]
+    study += ["--max-obstacles", "1", "--workers", "0", "--quiet", "--out", str(tmp / "study")]
+    first = {"batch": _batch("--random", "1", out=tmp / "batch"), "study": study}
+    made = _forked(list(first.values()))
+    for result in made:
+        assert result["status"] == 0, result["stderr"]
+    jobs: list[list[str]] = []
+    for case, (job, path, value, _) in TAMPERED.items():
+        folder = _tampered(tmp / job, tmp / f"t-{case}", path, value)
+        jobs.append(["reproduce", str(folder), "--out", str(tmp / f"again-{case}")])
+    jobs.append(["reproduce", str(tmp / "batch"), "--out", str(tmp / "again-untouched")])
+    results = _forked(jobs)
+    names = [*TAMPERED, "untouched"]
+    return {k: (r, tmp / f"again-{k}") for k, r in zip(names, results, strict=True)}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", list(TAMPERED))
+def test_a_tampered_manifest_value_past_its_limit_is_refused_by_reproduce(
+    reproduced: dict[str, tuple[dict[str, object], Path]], case: str
+) -> None:
+    result, again = reproduced[case]
+    stderr = str(result["stderr"])
+    assert result["status"] == 2, stderr
+    assert "Traceback" not in stderr
+    lines = [ln for ln in stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1, stderr
+    assert "manifest.json" in lines[0]
+    assert TAMPERED[case][1].split(".")[-1] in lines[0]  # the field is named
+    assert TAMPERED[case][3] in lines[0]  # and the limit
+    assert float(str(result["cpu_seconds"])) < REFUSED_WITHIN_S
+    assert not again.exists()  # refused before anything was written
+
+
+@pytest.mark.slow
+def test_an_untouched_manifest_is_reproduced(
+    reproduced: dict[str, tuple[dict[str, object], Path]],
+) -> None:
+    # the same folders, untampered, reproduce: the refusals above are the values' doing
+    result, again = reproduced["untouched"]
+    assert result["status"] == 0, result["stderr"]
+    assert (again / "manifest.json").is_file()
