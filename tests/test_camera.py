@@ -70,3 +70,52 @@ def test_without_camera_option_obstacles_have_no_visual_shape() -> None:
 def test_camera_size_is_bounded() -> None:
     with pytest.raises(ValueError, match="outside"):
         camera.chase_view(0, 4096, 100)
+
+
+def _mask(image: np.ndarray, channel: int) -> np.ndarray:
+    """Pixels where ``channel`` (0 red, 1 green, 2 blue) stands well above the other two."""
+    c = image[..., channel].astype(int)
+    others = [image[..., k].astype(int) for k in range(3) if k != channel]
+    return (c > 100) & (c > others[0] + 50) & (c > others[1] + 50)
+
+
+def _floor_share(image: np.ndarray) -> tuple[float, float]:
+    """Shares of the two commonest colours among the pixels, coarsely binned."""
+    binned = (image // 16).reshape(-1, 3)
+    _, counts = np.unique(binned, axis=0, return_counts=True)
+    counts = np.sort(counts)[::-1] / binned.shape[0]
+    return float(counts[0]), float(counts[1]) if len(counts) > 1 else 0.0
+
+
+def test_frame_shows_the_robot_the_goal_and_a_plain_floor() -> None:
+    plant = bullet.BulletPlant(camera=True)
+    try:
+        plant.reset(AHEAD)
+        image = plant.render_frame(320, 240)
+    finally:
+        plant.close()
+    robot, goal = _mask(image, 2), _mask(image, 1)
+    assert np.count_nonzero(robot) > 100  # the blue chassis, large in the middle
+    assert abs(float(np.nonzero(robot)[1].mean()) - 160) < 20
+    assert np.count_nonzero(goal) > 20  # the green goal post, 5 m ahead
+    assert float(np.nonzero(goal)[0].mean()) < float(np.nonzero(robot)[0].mean())  # beyond it
+    first, second = _floor_share(image)
+    # one floor colour (88 % of the image; the sky above the horizon 10 %): the renderer's
+    # default checkerboard shows two tones of 49 % each
+    assert first > 0.7
+    assert second < 0.25
+
+
+def test_the_goal_marker_is_absent_without_the_camera_and_changes_no_trajectory() -> None:
+    states = []
+    for with_camera in (False, True):
+        plant = bullet.BulletPlant(camera=with_camera)
+        try:
+            plant.reset(AHEAD)
+            if not with_camera:
+                assert np.count_nonzero(_mask(plant.render_frame(160, 120), 1)) == 0
+            run = [plant.step(Command(0.5, 0.4), 0.05) for _ in range(60)]
+        finally:
+            plant.close()
+        states.append([(s.x, s.y, s.theta) for s in run])
+    assert states[0] == states[1]  # visual shapes only: the same contacts, the same path

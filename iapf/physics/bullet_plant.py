@@ -31,7 +31,7 @@ from numpy.typing import NDArray
 from iapf.core.closing import Closing
 from iapf.core.control import Command
 from iapf.core.errors import IapfError
-from iapf.physics.camera import CameraView, chase_view, render_frame
+from iapf.physics.camera import CameraView, chase_view, dress_world, render_frame
 from iapf.physics.readback import Readback
 from iapf.physics.urdf import committed_urdf_path, render_urdf
 from iapf.physics.world import IDENTITY, World, build_world, closest_clearance, configure
@@ -142,6 +142,9 @@ class BulletPlant(FaultSafeStep, Closing):
         world = build_world(
             client, scenario, self._urdf_for(scenario.robot), visual=self.gui or self.camera
         )
+        if self.camera:
+            goal = scenario.goal
+            dress_world(world, (goal.x, goal.y), scenario.controller.goal_tolerance)
         self._world, self._scenario = world, scenario
         self._mapper = WheelMapper(scenario.robot)
         self._limiter = CommandLimiter(scenario.robot)

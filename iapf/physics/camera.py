@@ -2,11 +2,21 @@
 
 The camera follows the robot from behind and above at a fixed distance, so the
 robot (40 cm across) stays large enough to see its wheels and heading, and the
-obstacles near it come into view as it passes them.
+obstacles near it come into view as it passes them. It looks up to the horizon, so
+the goal ahead is in view from across the arena.
+
+:func:`dress_world` gives a world built for the camera what the camera must show and
+physics does without: a plain floor (the renderer's default is a checkerboard), the
+robot in colour (chassis blue, wheels dark; the URDF's default grey is lost against
+the floor) and the goal as a green post on a disc of the goal tolerance. The goal's
+shapes are visual only (no collision shape), so they change no contact, clearance
+or trajectory. Which plant drew the frame is said by the figure around it
+(:mod:`iapf.report.animation` titles the panel with the plant's name).
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -15,8 +25,25 @@ from numpy.typing import NDArray
 
 from iapf.physics.world import World
 
-#: Camera pitch below the horizon [deg].
-_PITCH_DEG = -40.0
+#: Floor colour (RGBA): a plain light grey, against which red obstacles and the blue
+#: robot stand out.
+FLOOR_RGBA = (0.82, 0.82, 0.80, 1.0)
+#: Chassis colour (RGBA).
+ROBOT_RGBA = (0.15, 0.35, 0.85, 1.0)
+#: Wheel colour (RGBA).
+WHEEL_RGBA = (0.15, 0.15, 0.15, 1.0)
+#: Goal marker colour (RGBA).
+GOAL_RGBA = (0.1, 0.75, 0.2, 1.0)
+#: Goal post radius and height [m]: tall enough to see over the obstacles from afar.
+_POST_RADIUS_M = 0.08
+_POST_HEIGHT_M = 1.0
+#: Goal disc thickness [m] (its radius is the goal tolerance).
+_DISC_M = 0.01
+
+#: Camera pitch below the horizon [deg]: a little less than half the field of view,
+#: so the horizon runs just below the top of the image and the goal ahead is in view
+#: from across the arena.
+_PITCH_DEG = -26.0
 #: Vertical field of view [deg].
 _FOV_DEG = 60.0
 #: Camera distance from the robot [m]: about 4 m of floor fill the view.
@@ -48,6 +75,41 @@ def chase_view(client: int, width: int = 320, height: int = 240) -> CameraView:
         fov=_FOV_DEG, aspect=width / height, nearVal=0.05, farVal=50.0, physicsClientId=client
     )
     return CameraView(width, height, tuple(projection))
+
+
+def dress_world(world: World, goal: Sequence[float], tolerance: float) -> None:
+    """Colour ``world`` for the camera and mark the goal (see the module docstring).
+
+    Parameters
+    ----------
+    goal
+        The goal (x, y) [m].
+    tolerance
+        The goal tolerance [m], the radius of the disc drawn around it.
+    """
+    client = world.client
+    p.changeVisualShape(
+        world.ground, -1, rgbaColor=FLOOR_RGBA, textureUniqueId=-1, physicsClientId=client
+    )
+    for link in range(-1, p.getNumJoints(world.robot, physicsClientId=client)):
+        colour = ROBOT_RGBA if link == world.body_link else WHEEL_RGBA
+        p.changeVisualShape(world.robot, link, rgbaColor=colour, physicsClientId=client)
+    x, y = float(goal[0]), float(goal[1])
+    for radius, height in ((_POST_RADIUS_M, _POST_HEIGHT_M), (max(tolerance, 0.05), _DISC_M)):
+        shape = p.createVisualShape(
+            p.GEOM_CYLINDER,
+            radius=radius,
+            length=height,
+            rgbaColor=GOAL_RGBA,
+            physicsClientId=client,
+        )
+        p.createMultiBody(
+            baseMass=0.0,
+            baseCollisionShapeIndex=-1,
+            baseVisualShapeIndex=shape,
+            basePosition=(x, y, 0.5 * height),
+            physicsClientId=client,
+        )
 
 
 def render_frame(world: World, camera: CameraView) -> NDArray[np.uint8]:

@@ -627,3 +627,38 @@ def test_a_factory_that_raises_is_exit_2_for_run_and_a_failed_run_in_a_batch(
     assert rows["breaks"]["status"] == "failed"
     assert "this factory always breaks" in rows["breaks"]["error"]
     assert rows["iapf"]["status"] == "done"
+
+
+# -- item 11: the camera frame of run --animate shows the robot, the goal and the floor ----
+
+
+def _strong(image: object, channel: int) -> int:
+    import numpy as np
+
+    a = np.asarray(image).astype(int)
+    c = a[..., channel]
+    others = [a[..., k] for k in range(3) if k != channel]
+    return int(np.count_nonzero((c > 100) & (c > others[0] + 50) & (c > others[1] + 50)))
+
+
+@pytest.mark.slow
+@pytest.mark.physics
+def test_the_run_animation_camera_shows_robot_goal_and_a_plain_floor(tmp_path: Path) -> None:
+    pytest.importorskip("pybullet")
+    import numpy as np
+    from PIL import Image
+
+    out = tmp_path / "r"
+    done = iapf(["run", "EN1", "--plant", "bullet", "--animate", "--out", str(out)])
+    assert done.returncode == 0, done.stderr
+    gif = Image.open(out / "animation.gif")
+    gif.seek(0)
+    frame = gif.convert("RGB")
+    w, h = frame.size
+    camera = frame.crop((int(0.56 * w), int(0.15 * h), int(0.99 * w), int(0.55 * h)))
+    assert _strong(camera, 2) > 50  # the robot, blue
+    assert _strong(camera, 1) > 10  # the goal post, green, 10 m ahead at the start
+    assert _strong(camera, 0) > 50  # the obstacle on the way, red
+    binned = (np.asarray(camera) // 16).reshape(-1, 3)
+    _, counts = np.unique(binned, axis=0, return_counts=True)
+    assert counts.max() / binned.shape[0] > 0.7  # one plain floor, not a checkerboard
