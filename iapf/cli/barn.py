@@ -24,6 +24,7 @@ from iapf.cli._common import add_force, interrupted, name_list, print_store_job
 from iapf.cli._progress import with_progress
 from iapf.jobs.barn import barn, barn_worlds
 from iapf.jobs.config import BarnConfig, make_config
+from iapf.provenance.outdir import OutputError, check_out
 from iapf.sim.registry import planner_names, plant_names
 
 
@@ -87,6 +88,10 @@ def _main(args: argparse.Namespace) -> int:
         return 2
     config = config_from_args(args)
     if args.export is not None:
+        try:  # made like every --out: the folder itself, never its missing parents
+            check_out(args.export)
+        except OutputError as exc:
+            raise OutputError("--export" + str(exc).removeprefix("--out")) from None
         written = export_scenarios(barn_worlds(config), args.export, config.robot)
         print(f"exported {len(written)} scenario files to {args.export}")
         if args.out is None:

@@ -90,18 +90,23 @@ CASES = (
 )
 
 
-@pytest.mark.parametrize("case", CASES)
-def test_past_the_limit_is_refused_in_one_line_within_two_seconds(
-    refusals: dict[str, tuple[dict[str, object], str]], case: str
-) -> None:
-    result, fragment = refusals[case]
+def _refusal_line(result: dict[str, object]) -> str:
+    """The one line of a refusal: exit 2, no traceback, within :data:`REFUSED_WITHIN_S`."""
     stderr = str(result["stderr"])
     assert result["status"] == 2, stderr
     assert "Traceback" not in stderr
     lines = [ln for ln in stderr.splitlines() if ln.strip()]
     assert len(lines) == 1, stderr
-    assert fragment in lines[0]
     assert float(str(result["cpu_seconds"])) < REFUSED_WITHIN_S
+    return lines[0]
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_past_the_limit_is_refused_in_one_line_within_two_seconds(
+    refusals: dict[str, tuple[dict[str, object], str]], case: str
+) -> None:
+    result, fragment = refusals[case]
+    assert fragment in _refusal_line(result)
     assert float(str(result["seconds"])) < 10 * REFUSED_WITHIN_S  # and not waiting either
 
 
@@ -176,15 +181,10 @@ def test_a_tampered_manifest_value_past_its_limit_is_refused_by_reproduce(
     reproduced: dict[str, tuple[dict[str, object], Path]], case: str
 ) -> None:
     result, again = reproduced[case]
-    stderr = str(result["stderr"])
-    assert result["status"] == 2, stderr
-    assert "Traceback" not in stderr
-    lines = [ln for ln in stderr.splitlines() if ln.strip()]
-    assert len(lines) == 1, stderr
-    assert "manifest.json" in lines[0]
-    assert TAMPERED[case][1].split(".")[-1] in lines[0]  # the field is named
-    assert TAMPERED[case][3] in lines[0]  # and the limit
-    assert float(str(result["cpu_seconds"])) < REFUSED_WITHIN_S
+    line = _refusal_line(result)
+    assert "manifest.json" in line
+    assert TAMPERED[case][1].split(".")[-1] in line  # the field is named
+    assert TAMPERED[case][3] in line  # and the limit
     assert not again.exists()  # refused before anything was written
 
 

@@ -662,3 +662,17 @@ def test_the_run_animation_camera_shows_robot_goal_and_a_plain_floor(tmp_path: P
     binned = (np.asarray(camera) // 16).reshape(-1, 3)
     _, counts = np.unique(binned, axis=0, return_counts=True)
     assert counts.max() / binned.shape[0] > 0.7  # one plain floor, not a checkerboard
+
+
+def test_barn_export_refuses_a_missing_parent_like_out(tmp_path: Path) -> None:
+    data = ROOT / "tests" / "data" / "barn"
+    deep = tmp_path / "a" / "new" / "dir"
+    done = iapf(["barn", str(data), "--worlds", "0", "--export", str(deep)])
+    assert done.returncode == 2
+    line = one_line(done)
+    assert line.startswith("iapf: error: --export ")
+    assert "does not exist" in line
+    assert not (tmp_path / "a").exists()
+    ok = iapf(["barn", str(data), "--worlds", "0", "--export", str(tmp_path / "x")])
+    assert ok.returncode == 0, ok.stderr
+    assert list((tmp_path / "x").glob("barn_0.yaml"))
