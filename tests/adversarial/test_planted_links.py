@@ -73,18 +73,38 @@ def _refused_or_replaced(
             assert not link.is_symlink()
 
 
+def _planted_file(source: Path, tmp_path: Path, pattern: str) -> tuple[Path, Path, Path]:
+    """A copy of the output folder ``source`` with a link to a file elsewhere at its first
+    name matching ``pattern`` (or at ``pattern`` itself when none does yet); returns the
+    copy, the link and the file elsewhere."""
+    out = tmp_path / "out"
+    shutil.copytree(source, out, symlinks=True)
+    victim = tmp_path / "victim.txt"
+    victim.write_text(VICTIM_TEXT, encoding="utf-8")
+    link = next(iter(sorted(out.glob(pattern))), out / pattern)
+    link.unlink(missing_ok=True)
+    link.symlink_to(victim)
+    return out, link, victim
+
+
+def _planted_folder(source: Path, tmp_path: Path, name: str) -> tuple[Path, Path]:
+    """A copy of ``source`` whose folder ``name`` is a link to an empty folder elsewhere;
+    returns the copy and the folder elsewhere."""
+    out = tmp_path / "out"
+    shutil.copytree(source, out, symlinks=True)
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    shutil.rmtree(out / name)
+    (out / name).symlink_to(elsewhere, target_is_directory=True)
+    return out, elsewhere
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize(("job", "name"), FILE_CASES)
 def test_a_link_at_an_output_file_is_never_followed(
     first: dict[str, Path], tmp_path: Path, job: str, name: str
 ) -> None:
-    out = tmp_path / "out"
-    shutil.copytree(first[job], out, symlinks=True)
-    victim = tmp_path / "victim.txt"
-    victim.write_text(VICTIM_TEXT, encoding="utf-8")
-    link = out / name
-    link.unlink(missing_ok=True)
-    link.symlink_to(victim)
+    out, link, victim = _planted_file(first[job], tmp_path, name)
     done = _again(job, out)
     assert victim.read_text(encoding="utf-8") == VICTIM_TEXT
     _refused_or_replaced(done, link, written=not name.endswith(".tmp"))
@@ -95,12 +115,7 @@ def test_a_link_at_an_output_file_is_never_followed(
 def test_a_link_at_an_output_folder_is_never_followed(
     first: dict[str, Path], tmp_path: Path, job: str, name: str
 ) -> None:
-    out = tmp_path / "out"
-    shutil.copytree(first[job], out, symlinks=True)
-    elsewhere = tmp_path / "elsewhere"
-    elsewhere.mkdir()
-    shutil.rmtree(out / name)
-    (out / name).symlink_to(elsewhere, target_is_directory=True)
+    out, elsewhere = _planted_folder(first[job], tmp_path, name)
     # the store forgets the run, so the batch must write its trajectory and figure again
     for db in ("runs.sqlite", "runs.sqlite-wal", "runs.sqlite-shm"):
         (out / db).unlink(missing_ok=True)
@@ -156,3 +171,108 @@ def test_the_writer_refuses_names_outside_its_root(tmp_path: Path) -> None:
         write_output(tmp_path.parent / "x", "x", root=tmp_path)
     with pytest.raises(UnsafeOutputError, match="not a file name"):
         write_output(tmp_path / ".." / "x", "x", root=tmp_path)
+
+
+# -- every other job's writers: evaluate, study, envelope, barn ------------------------------
+
+BARN_DATA = Path(__file__).resolve().parents[1] / "data" / "barn"
+EN1 = Path(__file__).resolve().parents[2] / "scenarios" / "en1.yaml"
+JOBS = {
+    "evaluate": [
+        *("evaluate", "--scenario", str(EN1), "--planners", "iapf", "--plants"),
+        *("kinematic,bullet", "--workers", "0", "--quiet", "--animate"),
+    ],
+    "study": [
+        *("study", "--planners", "iapf", "--plants", "kinematic", "--scenes-per-count", "1"),
+        *("--max-obstacles", "1", "--workers", "0", "--quiet"),
+    ],
+    "envelope": [
+        *("envelope", "--envs", "EN1", "--planners", "iapf", "--axes", "wheel_friction"),
+        *("--workers", "0", "--quiet"),
+    ],
+    "barn": [
+        *("barn", str(BARN_DATA), "--worlds", "0", "--planners", "iapf", "--plants"),
+        *("kinematic", "--animate", "0", "--workers", "0", "--quiet"),
+    ],
+}
+
+
+@pytest.fixture(scope="module")
+def first_jobs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    """One output folder of each job, made once."""
+    pytest.importorskip("pybullet")
+    root = tmp_path_factory.mktemp("jobs")
+    with ThreadPoolExecutor(2) as pool:
+        done = list(pool.map(iapf, [[*args, "--out", str(root / j)] for j, args in JOBS.items()]))
+    for d in done:
+        assert d.returncode == 0, d.stderr
+    return {job: root / job for job in JOBS}
+
+
+#: (job, a glob of the output name inside --out): each name the job writes.
+JOB_FILE_CASES = [
+    ("evaluate", "table2.md"),
+    ("evaluate", "ideal_vs_physics.md"),
+    ("evaluate", "figures/figure4.png"),
+    ("evaluate", "figures/overlay_*_bullet.png"),
+    ("evaluate", "figures/field_*.png"),
+    ("evaluate", "animations/*.gif"),
+    ("evaluate", "animations/*.mp4"),
+    ("study", "study.csv"),
+    ("study", "study_by_count.csv"),
+    ("study", "study.md"),
+    ("study", "success_vs_obstacles.png"),
+    ("envelope", "envelope.csv"),
+    ("envelope", "envelope.md"),
+    ("envelope", "envelope_*.png"),
+    ("barn", "barn.md"),
+    ("barn", "barn_runs.csv"),
+    ("barn", "barn_summary.csv"),
+    ("barn", "barn_worlds.csv"),
+    ("barn", "figures/barn_score_vs_clearance.png"),
+]
+JOB_FOLDER_CASES = [("evaluate", "figures"), ("evaluate", "animations"), ("barn", "figures")]
+
+
+def _job_again(job: str, out: Path) -> subprocess.CompletedProcess[str]:
+    return iapf([*JOBS[job], "--out", str(out)])
+
+
+@pytest.mark.slow
+@pytest.mark.physics
+@pytest.mark.parametrize(("job", "pattern"), JOB_FILE_CASES)
+def test_a_link_at_a_job_output_file_is_never_followed(
+    first_jobs: dict[str, Path], tmp_path: Path, job: str, pattern: str
+) -> None:
+    assert list(first_jobs[job].glob(pattern)), f"{job} wrote no {pattern}"
+    out, link, victim = _planted_file(first_jobs[job], tmp_path, pattern)
+    done = _job_again(job, out)
+    assert victim.read_text(encoding="utf-8") == VICTIM_TEXT
+    _refused_or_replaced(done, link)
+
+
+@pytest.mark.slow
+@pytest.mark.physics
+@pytest.mark.parametrize(("job", "name"), JOB_FOLDER_CASES)
+def test_a_link_at_a_job_output_folder_is_never_followed(
+    first_jobs: dict[str, Path], tmp_path: Path, job: str, name: str
+) -> None:
+    out, elsewhere = _planted_folder(first_jobs[job], tmp_path, name)
+    done = _job_again(job, out)
+    assert list(elsewhere.iterdir()) == []
+    _refused_or_replaced(done, out / name, written=False)
+
+
+@pytest.mark.slow
+def test_a_link_at_an_exported_barn_scenario_is_never_followed(tmp_path: Path) -> None:
+    args = [*JOBS["barn"], "--export", str(tmp_path / "X"), "--out", str(tmp_path / "B")]
+    assert iapf(args).returncode == 0
+    exported = sorted((tmp_path / "X").glob("*.yaml"))
+    assert exported
+    victim = tmp_path / "victim.txt"
+    victim.write_text(VICTIM_TEXT, encoding="utf-8")
+    exported[0].unlink()
+    exported[0].symlink_to(victim)
+    done = iapf(args)
+    assert victim.read_text(encoding="utf-8") == VICTIM_TEXT
+    _refused_or_replaced(done, exported[0])
