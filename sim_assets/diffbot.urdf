@@ -28,7 +28,7 @@
     </visual>
     <collision>
       <origin xyz="0 0 0" rpy="1.57079633 0 0"/>
-      <geometry><cylinder radius="0.05" length="0.03"/></geometry>
+      <geometry><sphere radius="0.05"/></geometry>
     </collision>
   </link>
   <joint name="left_wheel_joint" type="continuous">
@@ -49,7 +49,7 @@
     </visual>
     <collision>
       <origin xyz="0 0 0" rpy="1.57079633 0 0"/>
-      <geometry><cylinder radius="0.05" length="0.03"/></geometry>
+      <geometry><sphere radius="0.05"/></geometry>
     </collision>
   </link>
   <joint name="right_wheel_joint" type="continuous">

@@ -28,7 +28,7 @@
     </visual>
     <collision>
       <origin xyz="0 0 0" rpy="1.57079633 0 0"/>
-      <geometry><cylinder radius="0.098" length="0.04"/></geometry>
+      <geometry><sphere radius="0.098"/></geometry>
     </collision>
   </link>
   <joint name="left_wheel_joint" type="continuous">
@@ -49,7 +49,7 @@
     </visual>
     <collision>
       <origin xyz="0 0 0" rpy="1.57079633 0 0"/>
-      <geometry><cylinder radius="0.098" length="0.04"/></geometry>
+      <geometry><sphere radius="0.098"/></geometry>
     </collision>
   </link>
   <joint name="right_wheel_joint" type="continuous">
@@ -70,7 +70,7 @@
     </visual>
     <collision>
       <origin xyz="0 0 0" rpy="1.57079633 0 0"/>
-      <geometry><cylinder radius="0.098" length="0.04"/></geometry>
+      <geometry><sphere radius="0.098"/></geometry>
     </collision>
   </link>
   <joint name="rear_left_wheel_joint" type="continuous">
@@ -91,7 +91,7 @@
     </visual>
     <collision>
       <origin xyz="0 0 0" rpy="1.57079633 0 0"/>
-      <geometry><cylinder radius="0.098" length="0.04"/></geometry>
+      <geometry><sphere radius="0.098"/></geometry>
     </collision>
   </link>
   <joint name="rear_right_wheel_joint" type="continuous">

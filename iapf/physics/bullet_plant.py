@@ -4,8 +4,10 @@ Each control step: the command is limited as on every plant
 (:class:`iapf.sim.limits.CommandLimiter`), the wheel-speed mapper turns it into wheel
 speed references; every ``RobotSpec.driver_period`` the wheel drives
 (:class:`iapf.sim.motor.WheelDrives`: PI loop, torque-speed envelope, torque lag)
-read the wheel speeds and update their torques, which are applied through
-``TORQUE_CONTROL`` and held over the tick: one ``stepSimulation`` call per tick runs
+read the wheel speeds and update their torques, to which the spec's rolling
+resistance (:class:`iapf.sim.rolling.RollingResistance`) adds its wheel torques and
+its force on the rear caster; they are applied through ``TORQUE_CONTROL`` (and
+``applyExternalForce``) and held over the tick: one ``stepSimulation`` call per tick runs
 its physics steps as Bullet substeps (one call per physics step when the control
 period is not whole ticks);
 moving obstacles are kinematic bodies carried along by their velocity. Then the
@@ -39,6 +41,7 @@ from iapf.sim.engine import FaultSafeStep
 from iapf.sim.limits import CommandLimiter
 from iapf.sim.motor import WheelDrives
 from iapf.sim.plant import State
+from iapf.sim.rolling import RollingResistance, Unpowered
 from iapf.sim.sensing import PoseSensor
 from iapf.sim.timing import PhysicsRateError, substeps
 from iapf.sim.wheels import WheelMapper
@@ -106,7 +109,8 @@ class BulletPlant(FaultSafeStep, Closing):
         self._scenario: Scenario | None = None
         self._mapper: WheelMapper | None = None
         self._limiter: CommandLimiter | None = None
-        self._drives: WheelDrives | None = None
+        self._drives: WheelDrives | Unpowered | None = None
+        self._rolling: RollingResistance | None = None
         self._sensor: PoseSensor | None = None
         self._per_tick = 1
         self._per_call = 1
@@ -146,6 +150,7 @@ class BulletPlant(FaultSafeStep, Closing):
         self._mapper = WheelMapper(scenario.robot)
         self._limiter = CommandLimiter(scenario.robot)
         self._drives = WheelDrives(scenario.robot, self._per_tick * physics_dt)
+        self._rolling = RollingResistance(scenario.robot, scenario.physics.gravity)
         self._targets = (0.0, 0.0)
         if self.torque_log is not None:
             self.torque_log = []
@@ -242,6 +247,33 @@ class BulletPlant(FaultSafeStep, Closing):
             physicsClientId=world.client,
         )
 
+    def coast_down(self, speed: float, dt: float, steps: int) -> list[float]:
+        """Set the robot rolling straight at ``speed`` [m/s], switch the motors off and
+        return its forward speed [m/s] after each of ``steps`` control steps of ``dt``
+        [s] (after :meth:`reset`; the run's motor figures are lost)."""
+        world = self.world
+        client, robot = world.client, world.robot
+        heading = self._state.theta
+        forward = (math.cos(heading), math.sin(heading), 0.0)
+        p.resetBaseVelocity(
+            robot, [speed * c for c in forward], (0.0, 0.0, 0.0), physicsClientId=client
+        )
+        assert self._scenario is not None
+        spin = speed / self._scenario.robot.wheel_radius
+        for joint in world.wheels:
+            angle = p.getJointState(robot, joint, physicsClientId=client)[0]
+            p.resetJointState(robot, joint, angle, spin, physicsClientId=client)
+        readback = self._readback
+        assert readback is not None
+        readback.wheel_speeds = (spin, spin)
+        self._drives = Unpowered()
+        speeds, advance = [], self.step  # the plant's own step, not Bullet's
+        for _ in range(steps):
+            state = advance(Command(0.0, 0.0), dt)
+            velocity = p.getBaseVelocity(robot, physicsClientId=client)[0]
+            speeds.append(velocity[0] * math.cos(state.theta) + velocity[1] * math.sin(state.theta))
+        return speeds
+
     # -- internals ------------------------------------------------------------------
 
     def _place_moving(self, t: float) -> None:
@@ -283,6 +315,19 @@ class BulletPlant(FaultSafeStep, Closing):
         path.write_text(text, encoding="utf-8")
         return path
 
+    def _caster_push(
+        self, caster: int
+    ) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+        """The rear caster's rolling resistance now: force and its contact point (world)."""
+        world, rolling = self.world, self._rolling
+        assert rolling is not None
+        link = p.getLinkState(
+            world.robot, caster, computeLinkVelocity=1, physicsClientId=world.client
+        )
+        (x, y, z), velocity = link[0], link[6]
+        fx, fy = rolling.caster(velocity[0], velocity[1])
+        return (fx, fy, 0.0), (x, y, z - rolling.caster_height)
+
     def _advance(self, command: Command, dt: float, t_next: float) -> State:
         last = self._state
         if not (math.isfinite(command.v) and math.isfinite(command.omega)):
@@ -300,6 +345,12 @@ class BulletPlant(FaultSafeStep, Closing):
         torque, control = p.TORQUE_CONTROL, p.setJointMotorControlArray
         self._place_moving(last.t)
         per_call, forces, update = self._per_call, drives.torque, drives.update
+        rolling = self._rolling
+        assert rolling is not None
+        resist = rolling.wheel_torques
+        caster = world.rear_caster if rolling.caster_force > 0.0 else None
+        push: tuple[tuple[float, float, float], tuple[float, float, float]] | None = None
+        external, frame = p.applyExternalForce, p.WORLD_FRAME
         if count % per_call:
             raise PhysicsRateError(
                 f"a step of {dt:g} s is not a whole number of driver ticks "
@@ -317,11 +368,15 @@ class BulletPlant(FaultSafeStep, Closing):
                 if speeds is None:
                     left, right = joints(robot, wheels, physicsClientId=client)
                     speeds = (left[1], right[1])
-                forces = update(targets, speeds)
+                forces = resist(update(targets, speeds), speeds)
+                if caster is not None:
+                    push = self._caster_push(caster)
                 speeds = None
             phase = phase + 1 if phase + 1 < per_tick else 0
             # Bullet clears joint torques after each call: set them every call.
             control(robot, wheels, torque, forces=forces, physicsClientId=client)
+            if push is not None:  # cleared after each call, like the torques
+                external(robot, caster, push[0], push[1], frame, physicsClientId=client)
             if log is not None:
                 log.append((forces[0], forces[1]))
             step(physicsClientId=client)

@@ -18,7 +18,9 @@ class MeasuredRobot:
     Attributes
     ----------
     wheel_radius, wheel_width
-        From the wheels' collision shapes [m] (mean of the two wheels).
+        From the wheels' tyres, their visual cylinders [m] (mean of the two wheels;
+        they collide as spheres of the same radius with the ground only, see
+        :data:`iapf.physics.urdf.WHEEL_COLLISION`).
     track
         Distance between the two wheel centres [m].
     footprint_radius
@@ -41,19 +43,23 @@ class MeasuredRobot:
     joints: dict[str, int]
 
 
-def _footprint(client: int, robot: int, links: list[int], centre: tuple[float, float]) -> float:
+def _footprint(
+    client: int, robot: int, links: list[int], centre: tuple[float, float], tyres: float
+) -> float:
     """Radius of the robot seen from above, around ``centre`` [m].
 
     The chassis counts with its collision cylinder's radius (its axis-aligned box
     would overstate it by the corners), or a box chassis with its half diagonal; every
-    other link with the farthest corner of its box, so a wheel or caster sticking out
-    past the chassis would show.
+    other link with the farthest corner of its box, so a caster sticking out past the
+    chassis would show; the wheels (which touch the ground only) count with ``tyres``,
+    their tyres' reach.
     """
     chassis = p.getCollisionShapeData(robot, -1, physicsClientId=client)[0]
     if chassis[2] == p.GEOM_BOX:  # box dimensions are the full (length, width, height)
         reach = 0.5 * math.hypot(float(chassis[3][0]), float(chassis[3][1]))
     else:
         reach = float(chassis[3][1])  # cylinder dimensions are (length, radius, 0)
+    reach = max(reach, tyres)
     for link in links:
         lo, hi = p.getAABB(robot, link, physicsClientId=client)
         for x in (lo[0], hi[0]):
@@ -105,25 +111,27 @@ def measure_robot(
         for _ in range(settle_steps):
             p.stepSimulation(physicsClientId=client)
         wheels = [joints["left_wheel_joint"], joints["right_wheel_joint"]]
-        shapes = [p.getCollisionShapeData(robot, w, physicsClientId=client)[0] for w in wheels]
+        looks = {int(v[1]): v for v in p.getVisualShapeData(robot, physicsClientId=client)}
         # Cylinder dimensions are reported as (length, radius, 0).
-        radius = sum(float(s[3][1]) for s in shapes) / 2
-        width = sum(float(s[3][0]) for s in shapes) / 2
+        radius = sum(float(looks[w][3][1]) for w in wheels) / 2
+        width = sum(float(looks[w][3][0]) for w in wheels) / 2
         centres = [p.getLinkState(robot, w, physicsClientId=client)[4] for w in wheels]
         track = math.dist(centres[0], centres[1])
         # The base frame's origin: the mean of every wheel centre (one axle or two).
-        hubs = [
-            p.getLinkState(robot, j, physicsClientId=client)[4]
-            for name, j in joints.items()
-            if name.endswith("wheel_joint")
-        ]
+        hub_joints = [j for name, j in joints.items() if name.endswith("wheel_joint")]
+        hubs = [p.getLinkState(robot, j, physicsClientId=client)[4] for j in hub_joints]
         mid = (sum(c[0] for c in hubs) / len(hubs), sum(c[1] for c in hubs) / len(hubs))
+        # Each tyre's outer corner seen from above (the robot stands level, facing x).
+        tyres = max(
+            math.hypot(abs(c[0] - mid[0]) + radius, abs(c[1] - mid[1]) + 0.5 * width) for c in hubs
+        )
+        others = [k for k in range(count) if k not in hub_joints]
         _, q = p.getBasePositionAndOrientation(robot, physicsClientId=client)
         return MeasuredRobot(
             wheel_radius=radius,
             wheel_width=width,
             track=track,
-            footprint_radius=_footprint(client, robot, list(range(count)), mid),
+            footprint_radius=_footprint(client, robot, others, mid, tyres),
             axle_height=0.5 * (centres[0][2] + centres[1][2]),
             tilt=tilt_of(q),
             joints=kinds,

@@ -14,11 +14,16 @@ ground):
   ``body_height``, its bottom ``ground_clearance`` above the ground.
 - ``left_wheel`` / ``right_wheel``: cylinders of ``wheel_radius`` and
   ``wheel_width`` on continuous joints about +y at y = ±``track``/2; a positive
-  joint velocity drives the robot forward.
+  joint velocity drives the robot forward. They collide as spheres of
+  ``wheel_radius`` (:data:`WHEEL_COLLISION`), in MuJoCo too.
 - ``rear_caster`` / ``front_caster``: passive spheres of ``caster_radius`` on fixed
   joints behind and ahead of the axle; the rear one touches the ground. They are passive
   because their friction is set to ``PhysicsParams.caster_friction`` (0 by
-  default): ideal ball casters carry load but exert no traction.
+  default): a ball caster's ball rolls and swivels freely in its socket, so it carries
+  load but exerts no traction. What it does exert, its rolling resistance against the
+  direction it moves (the spec's ``caster_rolling_friction``), the plant applies at
+  the contact (:mod:`iapf.sim.rolling`), the same way in both engines: the stated
+  equivalent of a ball that rolls and swivels.
 
 Why two casters: the polar controller may reverse (Eq. 13 lets v < 0) and the
 command can jump from +v_max to −v_max in one step; on one caster the robot then
@@ -46,6 +51,16 @@ from iapf.world.body import (  # the body layout the URDF and the MJCF share
     chassis_inertia,
 )
 from iapf.world.robot import RobotSpec
+
+#: Why the wheels collide as spheres, in both engines. On flat ground a sphere of the
+#: wheel's radius touches where the tyre does, at one point; a cylinder touches at
+#: its tread's two edges, which MuJoCo's cylinder-plane contacts make and break from
+#: step to step (measured: turning in place at 1 rad/s, one wheel's contacts drop out
+#: and the heading lags 0.11 rad in 3 s, against 0.003 rad in Bullet). The sphere
+#: reaches past the tyre's sides, so the wheels touch the ground only (collision
+#: filters in both engines): a tyre inside the chassis never meets an obstacle before
+#: the chassis does, which the spec checks (``RobotSpec`` footprint validators).
+WHEEL_COLLISION = "sphere"
 
 
 def _f(value: float) -> str:
@@ -80,9 +95,16 @@ def _shape(tag: str, geometry: str, xyz: tuple[float, float, float], rpy: str) -
 
 
 def _link(
-    name: str, inertial: str, geometry: str, xyz: tuple[float, float, float], rpy: str
+    name: str,
+    inertial: str,
+    geometry: str,
+    xyz: tuple[float, float, float],
+    rpy: str,
+    collision: str | None = None,
 ) -> str:
-    shapes = _shape("visual", geometry, xyz, rpy) + _shape("collision", geometry, xyz, rpy)
+    """A link drawn as ``geometry``, colliding as ``collision`` (default: the same)."""
+    touch = geometry if collision is None else collision
+    shapes = _shape("visual", geometry, xyz, rpy) + _shape("collision", touch, xyz, rpy)
     return f'  <link name="{name}">\n{inertial}{shapes}  </link>\n'
 
 
@@ -122,6 +144,7 @@ def render_urdf(spec: RobotSpec) -> str:
     lay = f"{_f(math.pi / 2)} 0 0"
     body_geom = f'<cylinder radius="{_f(rb)}" length="{_f(hb)}"/>'
     wheel_geom = f'<cylinder radius="{_f(r)}" length="{_f(w)}"/>'
+    wheel_touch = f'<{WHEEL_COLLISION} radius="{_f(r)}"/>'
     caster_geom = f'<sphere radius="{_f(rc)}"/>'
     origin = (0.0, 0.0, 0.0)
     parts = [
@@ -138,7 +161,8 @@ def render_urdf(spec: RobotSpec) -> str:
         ),
     ]
     for side, sign in (("left", 1.0), ("right", -1.0)):
-        parts.append(_link(f"{side}_wheel", _inertial(m, origin, wheel_i), wheel_geom, origin, lay))
+        wheel = _inertial(m, origin, wheel_i)
+        parts.append(_link(f"{side}_wheel", wheel, wheel_geom, origin, lay, wheel_touch))
         parts.append(
             _joint(
                 f"{side}_wheel_joint",
@@ -177,6 +201,7 @@ def _render_skid(spec: RobotSpec) -> str:
     wheel_i = (wheel_side, m * r**2 / 2, wheel_side)
     lay = f"{_f(math.pi / 2)} 0 0"
     wheel_geom = f'<cylinder radius="{_f(r)}" length="{_f(w)}"/>'
+    wheel_touch = f'<{WHEEL_COLLISION} radius="{_f(r)}"/>'
     origin = (0.0, 0.0, 0.0)
     parts = [
         '<?xml version="1.0"?>\n',
@@ -188,7 +213,8 @@ def _render_skid(spec: RobotSpec) -> str:
         ),
     ]
     for name, x, y in spec.wheel_offsets:
-        parts.append(_link(f"{name}_wheel", _inertial(m, origin, wheel_i), wheel_geom, origin, lay))
+        wheel = _inertial(m, origin, wheel_i)
+        parts.append(_link(f"{name}_wheel", wheel, wheel_geom, origin, lay, wheel_touch))
         parts.append(_joint(f"{name}_wheel_joint", "continuous", f"{name}_wheel", (x, y, 0.0)))
     parts.append("</robot>\n")
     return "".join(parts)

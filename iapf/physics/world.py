@@ -7,8 +7,9 @@ at a contact, so a wheel on the ground grips with ``wheel_friction *
 ground_friction`` (1.0 by default) and the casters with ``caster_friction *
 ground_friction`` (0 by default: ideal ball casters). The chassis and the obstacles
 keep PyBullet's default lateral friction (0.5); they only meet in a collision, which
-ends the run. Wheels and casters carry the robot spec's rolling friction (a lever arm
-[m]: resisting torque per newton of load).
+ends the run. Bullet's own rolling and spinning friction are off on every robot link:
+the spec's rolling resistance is applied by the plant, the same way in both engines
+(:mod:`iapf.sim.rolling`).
 
 The wheel joints' default velocity motors are switched off (zero force): the wheels
 are driven by torque alone, from the motor model (:mod:`iapf.sim.motor`). Moving
@@ -47,6 +48,10 @@ GEAR_FORCE = 1.0e4
 SCAN_UP_TO = 16
 #: Most cylinders PyBullet puts in one compound collision shape.
 CYLINDERS_PER_BODY = 16
+#: Collision filter bits: the ground's group, and the wheels' group; a wheel's mask is
+#: the ground alone (its collision sphere reaches past the tyre's sides; see
+#: :data:`iapf.physics.urdf.WHEEL_COLLISION`).
+GROUND_GROUP, WHEEL_GROUP = 4, 8
 #: Obstacle colour in the GUI (RGBA).
 _OBSTACLE_RGBA = (0.8, 0.3, 0.2, 1.0)
 
@@ -78,6 +83,8 @@ class World:
         pose at the centre of mass, the robot's reference point is the axle midpoint.
     half_height
         Obstacle cylinders' half height [m] (their centre's z).
+    rear_caster
+        Link index of the rear caster (``None`` on a base without casters).
     """
 
     client: int
@@ -90,6 +97,7 @@ class World:
     body_link: int
     com_offset: tuple[float, float, float]
     half_height: float
+    rear_caster: int | None = None
 
 
 def configure(client: int, scenario: Scenario, physics_dt: float, per_call: int = 1) -> None:
@@ -130,6 +138,7 @@ def build_world(client: int, scenario: Scenario, urdf: Path, *, visual: bool = F
     plane = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=client)
     ground = p.createMultiBody(0.0, plane, physicsClientId=client)
     p.changeDynamics(ground, -1, lateralFriction=phys.ground_friction, physicsClientId=client)
+    p.setCollisionFilterGroupMask(ground, -1, GROUND_GROUP, -1, physicsClientId=client)
     half = 0.5 * phys.obstacle_height
     still = [k for k, o in enumerate(scenario.obstacles) if not o.moving]
     body_of: dict[int, int] = {}
@@ -148,7 +157,7 @@ def build_world(client: int, scenario: Scenario, urdf: Path, *, visual: bool = F
     )
     motion = scenario.motion
     moving = tuple((body, k) for k, body in enumerate(ids) if motion.moving[k])
-    robot, wheels = _robot(client, scenario, urdf)
+    robot, wheels, caster = _robot(client, scenario, urdf)
     com = p.getDynamicsInfo(robot, -1, physicsClientId=client)[3]
     return World(
         client=client,
@@ -161,6 +170,7 @@ def build_world(client: int, scenario: Scenario, urdf: Path, *, visual: bool = F
         body_link=-1,
         com_offset=(float(com[0]), float(com[1]), float(com[2])),
         half_height=half,
+        rear_caster=caster,
     )
 
 
@@ -228,8 +238,11 @@ def _obstacle(client: int, obs: Obstacle, height: float, *, visual: bool) -> int
     return body
 
 
-def _robot(client: int, scenario: Scenario, urdf: Path) -> tuple[int, tuple[int, int]]:
-    """Load the robot at the start pose; set friction, motors and sleeping."""
+def _robot(client: int, scenario: Scenario, urdf: Path) -> tuple[int, tuple[int, int], int | None]:
+    """Load the robot at the start pose; set friction, motors and sleeping.
+
+    Returns the robot's body id, its two motor joints and its rear caster's link.
+    """
     spec, phys, start = scenario.robot, scenario.physics, scenario.start
     yaw = (0.0, 0.0, math.sin(0.5 * start.theta), math.cos(0.5 * start.theta))
     robot = p.loadURDF(
@@ -251,11 +264,15 @@ def _robot(client: int, scenario: Scenario, urdf: Path) -> tuple[int, tuple[int,
     if spec.drive == "skid":
         geared = [joints[f"rear_{side}_wheel_joint"] for side in ("left", "right")]
     for link in (*wheels, *geared):
+        p.setCollisionFilterGroupMask(
+            robot, link, WHEEL_GROUP, GROUND_GROUP, physicsClientId=client
+        )
         p.changeDynamics(
             robot,
             link,
             lateralFriction=phys.wheel_friction,
-            rollingFriction=spec.wheel_rolling_friction,
+            rollingFriction=0.0,
+            spinningFriction=0.0,
             physicsClientId=client,
         )
     for link in casters:
@@ -263,7 +280,8 @@ def _robot(client: int, scenario: Scenario, urdf: Path) -> tuple[int, tuple[int,
             robot,
             link,
             lateralFriction=phys.caster_friction,
-            rollingFriction=spec.caster_rolling_friction,
+            rollingFriction=0.0,
+            spinningFriction=0.0,
             physicsClientId=client,
         )
     # No air drag and no sleeping: the unicycle has neither, and a sleeping body
@@ -301,7 +319,8 @@ def _robot(client: int, scenario: Scenario, urdf: Path) -> tuple[int, tuple[int,
             physicsClientId=client,
         )
         p.changeConstraint(gear, gearRatio=-1.0, maxForce=GEAR_FORCE, physicsClientId=client)
-    return int(robot), (int(wheels[0]), int(wheels[1]))
+    caster = joints.get("rear_caster_joint")
+    return int(robot), (int(wheels[0]), int(wheels[1])), None if caster is None else int(caster)
 
 
 def closest_clearance(world: World, max_distance: float = 100.0) -> float:

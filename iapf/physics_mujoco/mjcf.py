@@ -2,16 +2,18 @@
 
 The robot is the URDF's (:mod:`iapf.physics.urdf`): the same chassis cylinder,
 casters, masses, inertias and centre of mass, from the same
-:class:`~iapf.world.robot.RobotSpec`; the wheels collide as spheres of the wheel
-radius (the same contact point on flat ground). The chassis body's frame is the axle midpoint,
-so the free joint's position is the robot's reference point.
+:class:`~iapf.world.robot.RobotSpec`, and wheels that collide as spheres of the
+wheel radius with the ground only, as in the URDF (why:
+:data:`iapf.physics.urdf.WHEEL_COLLISION`). The chassis body's frame is the axle
+midpoint, so the free joint's position is the robot's reference point.
 
 Friction: MuJoCo takes the larger of two geoms' coefficients (and contact
 dimensions) where Bullet multiplies them. The ground is given zero friction and
 ``condim="1"``, and each robot geom the product ``own × ground_friction``, so a
-contact's coefficient equals Bullet's. Casters with
-zero friction use ``condim="1"`` (frictionless normal contact); wheels and casters
-carry the spec's rolling friction (``condim="6"``, torsional friction zero).
+contact's coefficient equals Bullet's. Casters with zero friction use ``condim="1"``
+(frictionless normal contact); wheels, and casters with friction, use ``condim="3"``
+(sliding friction only): the spec's rolling resistance is applied by the plant, the
+same way in both engines (:mod:`iapf.sim.rolling`).
 
 Contact filtering (``contype``/``conaffinity``): the robot touches the ground and the
 obstacles; obstacles never touch the ground (a moving one is placed by the plant).
@@ -52,8 +54,8 @@ def _v(*values: float) -> str:
     return " ".join(_f(v) for v in values)
 
 
-def _friction(slide: float, rolling: float) -> str:
-    return f'friction="{_v(slide, 0.0, rolling)}"'
+def _friction(slide: float) -> str:
+    return f'friction="{_v(slide, 0.0, 0.0)}"'
 
 
 def robot_body(spec: RobotSpec, scenario: Scenario) -> str:
@@ -83,7 +85,7 @@ def robot_body(spec: RobotSpec, scenario: Scenario) -> str:
     x, y, z = caster_offset(spec)
     for name, sign, lift in (("rear", 1.0, 0.0), ("front", -1.0, FRONT_CASTER_GAP)):
         if caster_mu > 0.0:
-            dims = f'condim="6" {_friction(caster_mu, spec.caster_rolling_friction)}'
+            dims = f'condim="3" {_friction(caster_mu)}'
         else:
             dims = 'condim="1" friction="0 0 0"'
         lines += [
@@ -94,15 +96,16 @@ def robot_body(spec: RobotSpec, scenario: Scenario) -> str:
             f' {_STIFF} mass="0"/>',
             "      </body>",
         ]
-    lines += _wheels(spec, contact, wheel_mu)
+    lines += _wheels(spec, wheel_mu)
     lines.append("    </body>")
     return "\n".join(lines)
 
 
-def _wheels(spec: RobotSpec, contact: str, wheel_mu: float) -> list[str]:
+def _wheels(spec: RobotSpec, wheel_mu: float) -> list[str]:
     """The driven wheels' bodies, at :attr:`RobotSpec.wheel_offsets` (MJCF lines)."""
     r, w, m = spec.wheel_radius, spec.wheel_width, spec.wheel_mass
     wheel_side = m * (3 * r**2 + w**2) / 12
+    touch = f'contype="{_GROUND}" conaffinity="{_GROUND}"'
     lines = []
     for name, x, y in spec.wheel_offsets:
         lines += [
@@ -110,12 +113,9 @@ def _wheels(spec: RobotSpec, contact: str, wheel_mu: float) -> list[str]:
             f'        <joint name="{name}_wheel_joint" type="hinge" axis="0 1 0"/>',
             f'        <inertial pos="0 0 0" mass="{_f(m)}"'
             f' diaginertia="{_v(wheel_side, m * r**2 / 2, wheel_side)}"/>',
-            # A sphere of the wheel's radius: on flat ground it touches where the
-            # wheel's tread would, at one point, and rolls without the jitter of
-            # MuJoCo's cylinder-plane contacts.
+            # A sphere touching the ground only, as in the URDF.
             f'        <geom name="{name}_wheel" type="sphere" size="{_f(r)}"'
-            f' {contact} condim="6" {_STIFF}'
-            f' {_friction(wheel_mu, spec.wheel_rolling_friction)} mass="0"/>',
+            f' {touch} condim="3" {_STIFF} {_friction(wheel_mu)} mass="0"/>',
             "      </body>",
         ]
     return lines
@@ -123,7 +123,7 @@ def _wheels(spec: RobotSpec, contact: str, wheel_mu: float) -> list[str]:
 
 def _skid_body(spec: RobotSpec, scenario: Scenario) -> str:
     """A four-wheel skid-steer base, as :func:`iapf.physics.urdf.render_urdf` builds it:
-    the box chassis (centre of mass at its centre) and four wheel spheres."""
+    the box chassis (centre of mass at its centre) and four wheel cylinders."""
     phys, start = scenario.physics, scenario.start
     hb, mb = spec.body_height, spec.body_mass
     zb = body_centre_height(spec)
@@ -142,7 +142,7 @@ def _skid_body(spec: RobotSpec, scenario: Scenario) -> str:
         f' diaginertia="{_v(*chassis_inertia(spec))}"/>',
         f'      <geom name="chassis" {chassis} pos="{_v(0.0, 0.0, zb)}" {contact}'
         ' friction="0.5 0 0" mass="0"/>',
-        *_wheels(spec, contact, wheel_mu),
+        *_wheels(spec, wheel_mu),
         "    </body>",
     ]
     return "\n".join(lines)

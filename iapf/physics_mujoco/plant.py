@@ -3,7 +3,9 @@
 Each control step: the command is limited (:class:`iapf.sim.limits.CommandLimiter`),
 mapped to wheel speed references (:class:`iapf.sim.wheels.WheelMapper`), and for each
 physics step the wheel drives (:class:`iapf.sim.motor.WheelDrives`) update their
-torques every ``driver_period`` into the two torque actuators, moving obstacles are
+torques every ``driver_period`` into the two torque actuators, with the spec's rolling
+resistance (:class:`iapf.sim.rolling.RollingResistance`: wheel torques, and a force on
+the rear caster through ``xfrc_applied``) added, moving obstacles are
 placed with their velocity, and ``mj_step`` runs. Then the pose is read from the free
 joint (its frame is the axle midpoint), contacts are scanned once, and the same faults
 as the bullet plant are checked. Nothing raises out of :meth:`MujocoPlant.step`.
@@ -14,6 +16,7 @@ from __future__ import annotations
 import math
 
 import mujoco
+import numpy as np
 
 from iapf.core.closing import Closing
 from iapf.core.control import Command
@@ -22,6 +25,7 @@ from iapf.sim.engine import FaultSafeStep
 from iapf.sim.limits import CommandLimiter
 from iapf.sim.motor import WheelDrives
 from iapf.sim.plant import State
+from iapf.sim.rolling import RollingResistance, Unpowered
 from iapf.sim.sensing import PoseSensor
 from iapf.sim.timing import substeps
 from iapf.sim.wheels import WheelMapper, skid_slip
@@ -40,7 +44,12 @@ class MujocoPlant(FaultSafeStep, Closing):
         self._state = State(0.0, 0.0, 0.0, 0.0)
         self._limiter: CommandLimiter | None = None
         self._mapper: WheelMapper | None = None
-        self._drives: WheelDrives | None = None
+        self._drives: WheelDrives | Unpowered | None = None
+        self._rolling: RollingResistance | None = None
+        #: Body id of the rear caster whose rolling resistance is applied (-1: none).
+        self._caster_body = -1
+        #: Scratch buffer for ``mj_objectVelocity`` (read at once, never kept).
+        self._velocity = np.zeros(6)
         self._sensor: PoseSensor | None = None
         self._wheel_q = (0, 0)
         self._per_tick = 1
@@ -74,6 +83,7 @@ class MujocoPlant(FaultSafeStep, Closing):
         self._mapper = WheelMapper(spec)
         self._per_tick = max(1, round(spec.driver_period / physics_dt))
         self._drives = WheelDrives(spec, self._per_tick * physics_dt)
+        self._rolling = RollingResistance(spec, scenario.physics.gravity)
         self._targets = (0.0, 0.0)
         self._steps = 0
         self._ids(model, scenario)
@@ -131,6 +141,28 @@ class MujocoPlant(FaultSafeStep, Closing):
         """``count`` bare physics steps in one ``mj_step`` call (for the benchmark)."""
         mujoco.mj_step(self._model, self._data, count)
 
+    def coast_down(self, speed: float, dt: float, steps: int) -> list[float]:
+        """Set the robot rolling straight at ``speed`` [m/s], switch the motors off and
+        return its forward speed [m/s] after each of ``steps`` control steps of ``dt``
+        [s] (after :meth:`reset`; the run's motor figures are lost)."""
+        model, data, scenario = self._model, self._data, self._scenario
+        assert model is not None
+        assert data is not None
+        assert scenario is not None
+        v, heading = self._free_v, self._state.theta
+        data.qvel[v : v + 6] = (speed * math.cos(heading), speed * math.sin(heading), 0, 0, 0, 0)
+        spin = speed / scenario.robot.wheel_radius
+        for dof in self._wheel_dofs:
+            data.qvel[dof] = spin
+        mujoco.mj_forward(model, data)
+        self._drives = Unpowered()
+        speeds = []
+        for _ in range(steps):
+            theta = self.step(Command(0.0, 0.0), dt).theta
+            vx, vy = float(data.qvel[v]), float(data.qvel[v + 1])
+            speeds.append(vx * math.cos(theta) + vy * math.sin(theta))
+        return speeds
+
     # -- internals ------------------------------------------------------------------
 
     def _ids(self, model: mujoco.MjModel, scenario: Scenario) -> None:
@@ -149,6 +181,9 @@ class MujocoPlant(FaultSafeStep, Closing):
         robot_names = ("chassis", *parts, *wheels)
         geom = mujoco.mjtObj.mjOBJ_GEOM
         self._robot_geoms = frozenset(mujoco.mj_name2id(model, geom, n) for n in robot_names)
+        self._caster_body = (
+            mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "rear_caster") if parts else -1
+        )
         self._obstacle_geoms = frozenset(
             mujoco.mj_name2id(model, geom, f"obstacle{k}") for k in range(len(scenario.obstacles))
         )
@@ -168,6 +203,9 @@ class MujocoPlant(FaultSafeStep, Closing):
             return State(last.x, last.y, last.theta, t_next, fault="non-finite command")
         model, data = self._model, self._data
         limiter, mapper, drives = self._limiter, self._mapper, self._drives
+        rolling = self._rolling
+        assert rolling is not None
+        caster = self._caster_body if rolling.caster_force > 0.0 else -1
         assert model is not None
         assert data is not None
         assert limiter is not None
@@ -185,8 +223,11 @@ class MujocoPlant(FaultSafeStep, Closing):
         k = 0
         while k < count:
             if (done + k) % per_tick == 0:  # a driver tick; MuJoCo keeps ctrl until changed
-                forces = drives.update(targets, (float(qvel[dl]), float(qvel[dr])))
+                speeds = (float(qvel[dl]), float(qvel[dr]))
+                forces = rolling.wheel_torques(drives.update(targets, speeds), speeds)
                 ctrl[0], ctrl[1] = forces[0], forces[1]
+                if caster >= 0:
+                    self._push_caster(model, data, caster, rolling)
             # Steps up to the next driver tick share one torque.
             run = min(per_tick - (done + k) % per_tick, count - k)
             if self._moving:
@@ -202,6 +243,20 @@ class MujocoPlant(FaultSafeStep, Closing):
             return state
         pose = (state.x, state.y, state.theta)
         return state._replace(sensed=self._sensor.update(pose, self._wheel_angles()))
+
+    def _push_caster(
+        self, model: mujoco.MjModel, data: mujoco.MjData, body: int, rolling: RollingResistance
+    ) -> None:
+        """The rear caster's rolling resistance, applied at its contact point until the
+        next driver tick (``xfrc_applied`` acts at the body's centre: the caster ball's
+        centre, so the offset to the contact adds a torque)."""
+        velocity = self._velocity
+        # (angular, linear) at the ball's centre, in the world frame.
+        mujoco.mj_objectVelocity(model, data, mujoco.mjtObj.mjOBJ_BODY, body, velocity, 0)
+        fx, fy = rolling.caster(float(velocity[3]), float(velocity[4]))
+        depth = rolling.caster_height
+        # Torque of (fx, fy, 0) at (0, 0, -depth) from the centre.
+        data.xfrc_applied[body] = (fx, fy, 0.0, depth * fy, -depth * fx, 0.0)
 
     def _wheel_angles(self) -> tuple[float, float]:
         """The wheel encoders: joint angles [rad]."""
