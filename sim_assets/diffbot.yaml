@@ -6,6 +6,7 @@
 # [P37D] Pololu, "37D Metal Gearmotors", datasheet Rev 1.2: performance summary, 12 V,
 #        30:1 gear ratio (items 4742/4752): no load 330 RPM, stall extrapolation
 #        140 kg*mm (= 1.37 N*m), stall current 5.5 A.
+# [DERIV] Derived here where the maker publishes nothing; the derivation is on the line.
 # [IAPF] Project choice for this package's scenes (a generic 0.4 m research base),
 #        unchanged from the first design.
 name: diffbot
@@ -22,9 +23,10 @@ caster_rolling_friction: 0.001  # m        [IAPF] ball caster, lever arm ~4 % of
 stall_torque: 1.37              # N*m      [P37D] 140 kg*mm stall extrapolation at 12 V
 no_load_speed: 34.6             # rad/s    [P37D] 330 RPM at 12 V
 gear_ratio: 30.0                # 1        [P37D] 30:1 version
+rotor_inertia: 3.7e-6           # kg*m^2   [DERIV] not on the datasheet: a solid rotor 20 mm across and 30 mm long at 7800 kg/m^3 (steel and copper), m r^2 / 2; reflected 30^2 x = 3.3e-3 kg*m^2 at the wheel
 torque_time_constant: 0.002     # s        [IAPF] electrical L/R of a small brushed motor (not on the datasheet)
-driver_kp: 0.2                  # N*m*s/rad [IAPF] tuned here: ~35 rad/s speed-loop bandwidth on the loaded wheel
-driver_ki: 2.0                  # N*m/rad  [IAPF] tuned here: integral corner at 10 rad/s
+driver_kp: 0.31                 # N*m*s/rad [IAPF] ~32 rad/s speed-loop bandwidth on the loaded wheel (half the robot's mass at r, the wheel and the reflected rotor: 9.6e-3 kg*m^2), as 0.2 gave before the rotor was counted
+driver_ki: 3.1                  # N*m/rad  [IAPF] integral corner at 10 rad/s
 driver_period: 0.001           # s        [IAPF] 1 kHz speed loop, as hobby motor drivers run it
 max_wheel_speed: 20.0           # rad/s    [IAPF] 58 % of no-load speed, leaving the driver torque headroom
 v_max: 1.0                      # m/s      [IAPF] = max_wheel_speed * wheel_radius

@@ -32,10 +32,11 @@ wheel_rolling_friction: 0.001   # m        [IAPF] ~1 % of the wheel radius, as f
 caster_rolling_friction: 0.001  # m        [IAPF] unused: a skid-steer base has no caster
 stall_torque: 39.0              # N*m      [DERIV] per side motor: 4 P / w0 with P = 250 W ([JDS] 500 W over two motors) as the peak output, rounded
 no_load_speed: 25.5             # rad/s    [DERIV] 2.0 m/s ([JDS]) at 80 % of no-load speed: 2.0 / 0.098 / 0.8
-gear_ratio: 1.0                 # 1        [DERIV] not published; the motor model takes output-shaft figures only, so no value enters a computation
+gear_ratio: 16.0                # 1        [DERIV] not published: a 24 V brushed motor's ~4000 rev/min (419 rad/s) no-load over no_load_speed 25.5 rad/s, rounded
+rotor_inertia: 1.2e-4           # kg*m^2   [DERIV] not published: a 250 W-class rotor, solid, 40 mm across and 60 mm long at 7800 kg/m^3, m r^2 / 2; reflected 16^2 x = 0.031 kg*m^2 at each side's drive
 torque_time_constant: 0.002     # s        [IAPF] electrical L/R of a brushed motor (not published)
-driver_kp: 2.0                  # N*m*s/rad [IAPF] scaled from diffbot's loop by the wheel load (4 wheels of a 18.4 kg base)
-driver_ki: 20.0                 # N*m/rad  [IAPF] integral corner at 10 rad/s, as for the other robots
+driver_kp: 2.7                  # N*m*s/rad [IAPF] the bandwidth 2.0 gave on a side's load (half the 18.4 kg base at r and two wheels: 0.093 kg*m^2), kept with the reflected rotor (0.124 kg*m^2)
+driver_ki: 27.0                 # N*m/rad  [IAPF] integral corner at 10 rad/s, as for the other robots
 driver_period: 0.001            # s        [IAPF] 1 kHz speed loop (the firmware rate is not published)
 max_wheel_speed: 20.41          # rad/s    [DERIV] v_max / wheel_radius = 2.0 / 0.098
 v_max: 2.0                      # m/s      [JCTL] also [JDS]

@@ -13,6 +13,7 @@
 #        TurtleBot3 appendix "DYNAMIXEL"): gear ratio 258.5:1 (257.4:1 is the
 #        2XL430-W250's), stall torque 1.4 N*m at 11.1 V, no-load speed 57 rev/min at
 #        11.1 V (the Burger's 3-cell LiPo).
+# [DERIV] Derived here where the maker publishes nothing; the derivation is on the line.
 # [IAPF] Project choice where the maker publishes nothing.
 name: turtlebot3_burger
 wheel_radius: 0.033             # m        [SDF]
@@ -28,9 +29,10 @@ caster_rolling_friction: 0.0005 # m        [IAPF] ~10 % of the caster radius
 stall_torque: 1.4               # N*m      [XL430] at 11.1 V
 no_load_speed: 5.97             # rad/s    [XL430] 57 rev/min at 11.1 V
 gear_ratio: 258.5               # 1        [XL430]
+rotor_inertia: 1.15e-7          # kg*m^2   [DERIV] not published: a solid rotor 10 mm across and 15 mm long at 7800 kg/m^3, m r^2 / 2; reflected 258.5^2 x = 7.7e-3 kg*m^2 at the wheel, 14 x the wheel's share of the robot
 torque_time_constant: 0.002     # s        [IAPF] electrical L/R of a small cored motor (not published)
-driver_kp: 0.05                 # N*m*s/rad [IAPF] tuned here for the light wheel load
-driver_ki: 0.5                  # N*m/rad  [IAPF] tuned here: integral corner at 10 rad/s
+driver_kp: 0.74                 # N*m*s/rad [IAPF] the bandwidth 0.05 gave on the light wheel load (5.6e-4 kg*m^2), kept on the wheel with its reflected rotor (8.3e-3 kg*m^2)
+driver_ki: 7.4                  # N*m/rad  [IAPF] integral corner at 10 rad/s
 driver_period: 0.001           # s        [IAPF] 1 kHz speed loop (the XL430 firmware rate is not published)
 max_wheel_speed: 5.4            # rad/s    [IAPF] 90 % of no-load: the servo cannot reach 0.22 m/s / 0.033 m = 6.7 rad/s at 11.1 V
 v_max: 0.22                     # m/s      [TB3]

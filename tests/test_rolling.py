@@ -1,8 +1,10 @@
-"""Rolling resistance from the spec, realised the same way in Bullet and MuJoCo.
+"""Rolling resistance and reflected rotor inertia from the spec, the same in both engines.
 
 The coast-down checks compare each engine with the spec's own figure
 (:func:`iapf.sim.rolling.coast_down_deceleration`) and with each other; the same check
-run on a robot whose rolling resistance is removed says no.
+run on a robot whose rolling resistance is removed says no. The launch checks do the
+same for the rotor inertia reflected through the gearbox: with it left out of the
+prediction, or out of the engines, they fail.
 """
 
 from __future__ import annotations
@@ -18,10 +20,14 @@ from hypothesis import strategies as st
 from iapf.core.control import Command
 from iapf.sim.rolling import (
     CREEP_SPEED,
+    HeldTorque,
     RollingResistance,
-    Unpowered,
     coast_down_deceleration,
+    equivalent_mass,
     fit_deceleration,
+    launch_acceleration,
+    measure_coast_down,
+    measure_launch,
     static_loads,
     total_mass,
 )
@@ -54,23 +60,6 @@ def open_floor(robot: str | dict[str, Any]) -> Scenario:
     )
 
 
-def measured_deceleration(plant: BulletPlant | MujocoPlant, scenario: Scenario) -> float:
-    """Settle the robot 0.5 s, launch it at half its top speed with the motors off, and
-    fit its deceleration over the time it would take the spec's figure to shed 60 % of
-    that speed (so it is still rolling), skipping the first 0.1 s."""
-    spec, dt = scenario.robot, scenario.simulation.dt
-    plant.reset(scenario)
-    for _ in range(round(0.5 / dt)):
-        plant.step(Command(0.0, 0.0), dt)
-    speed = 0.5 * spec.v_max
-    expected = coast_down_deceleration(spec, GRAVITY)
-    steps = max(10, round(0.6 * speed / expected / dt)) if expected > 0 else round(1.5 / dt)
-    speeds = plant.coast_down(speed, dt, steps)
-    skip = round(0.1 / dt)
-    times = [dt * (k + 1) for k in range(steps)]
-    return fit_deceleration(times[skip:], speeds[skip:])
-
-
 def within(measured: float, expected: float) -> bool:
     return abs(measured - expected) <= TOLERANCE * abs(expected)
 
@@ -80,9 +69,9 @@ def test_coast_down_matches_the_spec_in_both_engines(robot: str) -> None:
     scenario = open_floor(robot)
     expected = coast_down_deceleration(scenario.robot, GRAVITY)
     with BulletPlant() as bullet:
-        in_bullet = measured_deceleration(bullet, scenario)
+        in_bullet = measure_coast_down(bullet, scenario)
     with MujocoPlant() as mujoco_plant:
-        in_mujoco = measured_deceleration(mujoco_plant, scenario)
+        in_mujoco = measure_coast_down(mujoco_plant, scenario)
     assert within(in_bullet, expected), (in_bullet, expected)
     assert within(in_mujoco, expected), (in_mujoco, expected)
     assert within(in_bullet, in_mujoco), (in_bullet, in_mujoco)
@@ -96,7 +85,7 @@ def test_coast_down_check_fails_without_the_rolling_resistance(
     expected = coast_down_deceleration(spec, GRAVITY)
     frictionless = asdict(spec) | {"wheel_rolling_friction": 0.0, "caster_rolling_friction": 0.0}
     with plant_type() as plant:
-        measured = measured_deceleration(plant, open_floor(frictionless))
+        measured = measure_coast_down(plant, open_floor(frictionless))
     assert not within(measured, expected)
     assert abs(measured) < 0.1 * expected
 
@@ -110,7 +99,7 @@ def test_caster_resistance_alone_is_realised() -> None:
     assert 0.0 < expected < 0.5 * coast_down_deceleration(spec, GRAVITY)
     for plant_type in (BulletPlant, MujocoPlant):
         with plant_type() as plant:
-            assert within(measured_deceleration(plant, scenario), expected)
+            assert within(measure_coast_down(plant, scenario), expected)
 
 
 def test_static_loads_are_the_contact_forces_both_engines_find_at_rest() -> None:
@@ -178,7 +167,8 @@ def test_resistance_opposes_motion_and_vanishes_at_rest() -> None:
     assert fx < 0.0 < fy
     assert math.hypot(fx, fy) == pytest.approx(rolling.caster_force)
     assert rolling.caster(0.0, 0.0) == (0.0, 0.0)
-    assert Unpowered().update((5.0, 5.0), (0.0, 0.0)) == [0.0, 0.0]
+    assert HeldTorque().update((5.0, 5.0), (0.0, 0.0)) == [0.0, 0.0]
+    assert HeldTorque(0.2).update((0.0, 0.0), (3.0, 3.0)) == [0.2, 0.2]
 
 
 @given(
@@ -211,3 +201,28 @@ def test_spec_deceleration_grows_with_the_lever_arms() -> None:
     assert coast_down_deceleration(doubled, GRAVITY) == pytest.approx(
         2 * coast_down_deceleration(spec, GRAVITY)
     )
+
+
+@pytest.mark.parametrize("plant_type", [BulletPlant, MujocoPlant])
+def test_reflected_rotor_inertia_slows_the_launch_as_predicted(
+    plant_type: type[BulletPlant] | type[MujocoPlant],
+) -> None:
+    spec = load_robot_spec("diffbot")
+    torque = 0.1  # N*m per wheel: a launch well inside traction (about 0.5 m/s^2)
+    predicted = launch_acceleration(spec, GRAVITY, torque)
+    without = asdict(spec) | {"rotor_inertia": 0.0}
+    predicted_without = launch_acceleration(RobotSpec(**without), GRAVITY, torque)
+    assert predicted < 0.75 * predicted_without  # the rotor is a third of the mass
+    with plant_type() as plant:
+        measured = measure_launch(plant, open_floor("diffbot"), torque)
+        measured_without = measure_launch(plant, open_floor(without), torque)
+    assert within(measured, predicted), (measured, predicted)
+    assert not within(measured, predicted_without)  # the rotor-free figure says no
+    assert within(measured_without, predicted_without), (measured_without, predicted_without)
+
+
+def test_reflected_inertia_is_the_gear_ratio_squared() -> None:
+    spec = load_robot_spec("diffbot")
+    doubled = RobotSpec(**(asdict(spec) | {"gear_ratio": 2 * spec.gear_ratio}))
+    assert doubled.reflected_inertia == pytest.approx(4 * spec.reflected_inertia)
+    assert equivalent_mass(doubled) > equivalent_mass(spec) > total_mass(spec)

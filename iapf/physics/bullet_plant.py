@@ -41,7 +41,7 @@ from iapf.sim.engine import FaultSafeStep
 from iapf.sim.limits import CommandLimiter
 from iapf.sim.motor import WheelDrives
 from iapf.sim.plant import State
-from iapf.sim.rolling import RollingResistance, Unpowered
+from iapf.sim.rolling import HeldTorque, RollingResistance
 from iapf.sim.sensing import PoseSensor
 from iapf.sim.timing import PhysicsRateError, substeps
 from iapf.sim.wheels import WheelMapper
@@ -109,7 +109,7 @@ class BulletPlant(FaultSafeStep, Closing):
         self._scenario: Scenario | None = None
         self._mapper: WheelMapper | None = None
         self._limiter: CommandLimiter | None = None
-        self._drives: WheelDrives | Unpowered | None = None
+        self._drives: WheelDrives | HeldTorque | None = None
         self._rolling: RollingResistance | None = None
         self._sensor: PoseSensor | None = None
         self._per_tick = 1
@@ -247,10 +247,11 @@ class BulletPlant(FaultSafeStep, Closing):
             physicsClientId=world.client,
         )
 
-    def coast_down(self, speed: float, dt: float, steps: int) -> list[float]:
-        """Set the robot rolling straight at ``speed`` [m/s], switch the motors off and
-        return its forward speed [m/s] after each of ``steps`` control steps of ``dt``
-        [s] (after :meth:`reset`; the run's motor figures are lost)."""
+    def coast_down(self, speed: float, dt: float, steps: int, torque: float = 0.0) -> list[float]:
+        """Set the robot rolling straight at ``speed`` [m/s], hold both motors at
+        ``torque`` [N·m] (0: switched off) and return its forward speed [m/s] after each
+        of ``steps`` control steps of ``dt`` [s] (after :meth:`reset`; the run's motor
+        figures are lost)."""
         world = self.world
         client, robot = world.client, world.robot
         heading = self._state.theta
@@ -266,7 +267,7 @@ class BulletPlant(FaultSafeStep, Closing):
         readback = self._readback
         assert readback is not None
         readback.wheel_speeds = (spin, spin)
-        self._drives = Unpowered()
+        self._drives = HeldTorque(torque)
         speeds, advance = [], self.step  # the plant's own step, not Bullet's
         for _ in range(steps):
             state = advance(Command(0.0, 0.0), dt)

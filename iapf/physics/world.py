@@ -263,6 +263,17 @@ def _robot(client: int, scenario: Scenario, urdf: Path) -> tuple[int, tuple[int,
     geared = []
     if spec.drive == "skid":
         geared = [joints[f"rear_{side}_wheel_joint"] for side in ("left", "right")]
+    # The motor's rotor turns with its wheel, gear_ratio times as fast: about the axle
+    # the motor wheel carries the rotor's reflected inertia too (PyBullet has no joint
+    # armature; the URDF keeps the wheel's own inertia, which the importer checks).
+    for link in wheels:
+        own = p.getDynamicsInfo(robot, link, physicsClientId=client)[2]
+        p.changeDynamics(
+            robot,
+            link,
+            localInertiaDiagonal=(own[0], own[1] + spec.reflected_inertia, own[2]),
+            physicsClientId=client,
+        )
     for link in (*wheels, *geared):
         p.setCollisionFilterGroupMask(
             robot, link, WHEEL_GROUP, GROUND_GROUP, physicsClientId=client

@@ -102,7 +102,11 @@ def robot_body(spec: RobotSpec, scenario: Scenario) -> str:
 
 
 def _wheels(spec: RobotSpec, wheel_mu: float) -> list[str]:
-    """The driven wheels' bodies, at :attr:`RobotSpec.wheel_offsets` (MJCF lines)."""
+    """The driven wheels' bodies, at :attr:`RobotSpec.wheel_offsets` (MJCF lines).
+
+    Each motor's rotor inertia reflected through its gearbox is the joint's
+    ``armature`` (one motor per side: a skid base's rear wheels are geared to it).
+    """
     r, w, m = spec.wheel_radius, spec.wheel_width, spec.wheel_mass
     wheel_side = m * (3 * r**2 + w**2) / 12
     touch = f'contype="{_GROUND}" conaffinity="{_GROUND}"'
@@ -110,7 +114,8 @@ def _wheels(spec: RobotSpec, wheel_mu: float) -> list[str]:
     for name, x, y in spec.wheel_offsets:
         lines += [
             f'      <body name="{name}_wheel" pos="{_v(x, y, 0.0)}">',
-            f'        <joint name="{name}_wheel_joint" type="hinge" axis="0 1 0"/>',
+            f'        <joint name="{name}_wheel_joint" type="hinge" axis="0 1 0"'
+            f' armature="{_f(0.0 if name.startswith("rear") else spec.reflected_inertia)}"/>',
             f'        <inertial pos="0 0 0" mass="{_f(m)}"'
             f' diaginertia="{_v(wheel_side, m * r**2 / 2, wheel_side)}"/>',
             # A sphere touching the ground only, as in the URDF.

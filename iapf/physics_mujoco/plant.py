@@ -25,7 +25,7 @@ from iapf.sim.engine import FaultSafeStep
 from iapf.sim.limits import CommandLimiter
 from iapf.sim.motor import WheelDrives
 from iapf.sim.plant import State
-from iapf.sim.rolling import RollingResistance, Unpowered
+from iapf.sim.rolling import HeldTorque, RollingResistance
 from iapf.sim.sensing import PoseSensor
 from iapf.sim.timing import substeps
 from iapf.sim.wheels import WheelMapper, skid_slip
@@ -44,7 +44,7 @@ class MujocoPlant(FaultSafeStep, Closing):
         self._state = State(0.0, 0.0, 0.0, 0.0)
         self._limiter: CommandLimiter | None = None
         self._mapper: WheelMapper | None = None
-        self._drives: WheelDrives | Unpowered | None = None
+        self._drives: WheelDrives | HeldTorque | None = None
         self._rolling: RollingResistance | None = None
         #: Body id of the rear caster whose rolling resistance is applied (-1: none).
         self._caster_body = -1
@@ -141,10 +141,11 @@ class MujocoPlant(FaultSafeStep, Closing):
         """``count`` bare physics steps in one ``mj_step`` call (for the benchmark)."""
         mujoco.mj_step(self._model, self._data, count)
 
-    def coast_down(self, speed: float, dt: float, steps: int) -> list[float]:
-        """Set the robot rolling straight at ``speed`` [m/s], switch the motors off and
-        return its forward speed [m/s] after each of ``steps`` control steps of ``dt``
-        [s] (after :meth:`reset`; the run's motor figures are lost)."""
+    def coast_down(self, speed: float, dt: float, steps: int, torque: float = 0.0) -> list[float]:
+        """Set the robot rolling straight at ``speed`` [m/s], hold both motors at
+        ``torque`` [N·m] (0: switched off) and return its forward speed [m/s] after each
+        of ``steps`` control steps of ``dt`` [s] (after :meth:`reset`; the run's motor
+        figures are lost)."""
         model, data, scenario = self._model, self._data, self._scenario
         assert model is not None
         assert data is not None
@@ -155,7 +156,7 @@ class MujocoPlant(FaultSafeStep, Closing):
         for dof in self._wheel_dofs:
             data.qvel[dof] = spin
         mujoco.mj_forward(model, data)
-        self._drives = Unpowered()
+        self._drives = HeldTorque(torque)
         speeds = []
         for _ in range(steps):
             theta = self.step(Command(0.0, 0.0), dt).theta

@@ -30,13 +30,16 @@ shaken by a flipping force.
 from __future__ import annotations
 
 import math
-from typing import Final
+from typing import Final, Protocol
 
 from pydantic.dataclasses import dataclass
 
+from iapf.core.control import Command
 from iapf.core.params import STRICT, param
+from iapf.sim.plant import State
 from iapf.world.body import CASTER_MASS, COM_BEHIND_AXLE, caster_offset
 from iapf.world.robot import RobotSpec
+from iapf.world.scenario import Scenario
 
 #: Contact speed [m/s] at which the rolling resistance reaches its full value; below
 #: it the resistance grows linearly from zero (a regularised Coulomb law).
@@ -86,17 +89,32 @@ def rolling_resistance_force(spec: RobotSpec, gravity: float) -> float:
     return wheels + loads.caster * spec.caster_rolling_friction / spec.caster_radius
 
 
-def coast_down_deceleration(spec: RobotSpec, gravity: float) -> float:
-    """Deceleration [m/s^2] of the robot rolling straight with its motors unpowered.
+def equivalent_mass(spec: RobotSpec) -> float:
+    """Mass [kg] a force along the robot's path accelerates when it rolls straight.
 
-    The rolling-resistance force (:func:`rolling_resistance_force`) slows the robot's
-    mass and the spin of its wheels: each wheel's inertia about its axle
-    ``m_w r^2 / 2``, as an equivalent mass ``J / r^2`` per wheel.
+    The robot's mass and the spin of everything geared to its wheels, each as an
+    equivalent mass ``J / r^2``: every wheel's inertia about its axle ``m_w r^2 / 2``,
+    and each of the two motors' rotor as its wheel sees it
+    (:attr:`RobotSpec.reflected_inertia`: the gearbox stays engaged, so an unpowered
+    rotor is back-driven).
     """
     r = spec.wheel_radius
-    spin = 0.5 * spec.wheel_mass * r**2
-    mass = total_mass(spec) + len(spec.wheel_offsets) * spin / r**2
-    return rolling_resistance_force(spec, gravity) / mass
+    spin = len(spec.wheel_offsets) * 0.5 * spec.wheel_mass * r**2 + 2 * spec.reflected_inertia
+    return total_mass(spec) + spin / r**2
+
+
+def coast_down_deceleration(spec: RobotSpec, gravity: float) -> float:
+    """Deceleration [m/s^2] of the robot rolling straight with its motors unpowered:
+    the rolling-resistance force (:func:`rolling_resistance_force`) over the
+    :func:`equivalent_mass`."""
+    return rolling_resistance_force(spec, gravity) / equivalent_mass(spec)
+
+
+def launch_acceleration(spec: RobotSpec, gravity: float, torque: float) -> float:
+    """Acceleration [m/s^2] of the robot rolling straight, each motor holding ``torque``
+    [N·m] at its wheel, against the rolling resistance (no slip)."""
+    drive = 2 * torque / spec.wheel_radius
+    return (drive - rolling_resistance_force(spec, gravity)) / equivalent_mass(spec)
 
 
 def _ramp(speed: float, creep: float) -> float:
@@ -147,21 +165,23 @@ class RollingResistance:
         return (scale * vx, scale * vy)
 
 
-class Unpowered:
-    """Motors switched off, in place of :class:`iapf.sim.motor.WheelDrives`: every tick
-    asks zero torque, so only the rolling resistance acts on the wheels (coast-down)."""
+class HeldTorque:
+    """Motors holding one torque, in place of :class:`iapf.sim.motor.WheelDrives`: every
+    tick asks ``torque`` [N·m] of both wheels whatever their references (0: switched
+    off, a coast-down)."""
 
-    __slots__ = ("torque",)
+    __slots__ = ("held", "torque")
 
     saturated_fraction = 0.0
 
-    def __init__(self) -> None:
-        self.torque = [0.0, 0.0]
+    def __init__(self, torque: float = 0.0) -> None:
+        self.held = float(torque)
+        self.torque = [self.held, self.held]
 
     def update(self, reference: tuple[float, float], speed: tuple[float, float]) -> list[float]:
-        """Zero torque [N·m] whatever the references and speeds [rad/s]."""
+        """The held torque [N·m] for both wheels."""
         del reference, speed
-        return [0.0, 0.0]
+        return [self.held, self.held]
 
 
 def fit_deceleration(times: list[float], speeds: list[float]) -> float:
@@ -174,3 +194,49 @@ def fit_deceleration(times: list[float], speeds: list[float]) -> float:
     spread = sum((t - mean_t) ** 2 for t in times)
     slope = sum((t - mean_t) * (v - mean_v) for t, v in zip(times, speeds, strict=True)) / spread
     return -slope
+
+
+class CoastingPlant(Protocol):
+    """A physics plant that can roll the robot with its motors held (both engines)."""
+
+    def reset(self, scenario: Scenario) -> State: ...
+
+    def step(self, command: Command, dt: float) -> State: ...
+
+    def coast_down(
+        self, speed: float, dt: float, steps: int, torque: float = 0.0
+    ) -> list[float]: ...
+
+
+def _roll(
+    plant: CoastingPlant, scenario: Scenario, speed: float, seconds: float, torque: float
+) -> float:
+    """Settle the robot 0.5 s, roll it from ``speed`` [m/s] with both motors holding
+    ``torque`` [N·m] for ``seconds``, and fit its deceleration [m/s^2], skipping the
+    first 0.1 s."""
+    dt = scenario.simulation.dt
+    plant.reset(scenario)
+    for _ in range(round(0.5 / dt)):
+        plant.step(Command(0.0, 0.0), dt)
+    steps = max(20, round(seconds / dt))
+    speeds = plant.coast_down(speed, dt, steps, torque)
+    skip = round(0.1 / dt)
+    times = [dt * (k + 1) for k in range(steps)]
+    return fit_deceleration(times[skip:], speeds[skip:])
+
+
+def measure_coast_down(plant: CoastingPlant, scenario: Scenario) -> float:
+    """Coast-down deceleration [m/s^2] in ``plant``: launched at half ``v_max`` with the
+    motors off, fitted over the time the spec's figure takes to shed 60 % of that
+    speed (so the robot is still rolling), at most 1.5 s."""
+    spec = scenario.robot
+    speed = 0.5 * spec.v_max
+    expected = coast_down_deceleration(spec, scenario.physics.gravity)
+    seconds = min(1.5, 0.6 * speed / expected) if expected > 0.0 else 1.5
+    return _roll(plant, scenario, speed, seconds, 0.0)
+
+
+def measure_launch(plant: CoastingPlant, scenario: Scenario, torque: float) -> float:
+    """Acceleration [m/s^2] from rest in ``plant`` with both motors holding ``torque``
+    [N·m], fitted over 0.1-0.5 s."""
+    return -_roll(plant, scenario, 0.0, 0.5, torque)

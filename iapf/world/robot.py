@@ -92,14 +92,20 @@ class RobotSpec:
     gear_ratio: float = param(
         30.0, "1", "Gearbox reduction (stall torque and no-load speed are after it)", gt=0
     )
+    rotor_inertia: float = param(
+        3.7e-6,
+        "kg*m^2",
+        "Inertia of each motor's rotor at the motor shaft (the wheel sees gear_ratio^2 times it)",
+        ge=0,
+    )
     torque_time_constant: float = param(
         0.002, "s", "First-order lag of the motor torque (electrical L/R)", gt=0
     )
     driver_kp: float = param(
-        0.2, "N*m*s/rad", "Proportional gain of the driver's wheel-speed PI loop", ge=0
+        0.31, "N*m*s/rad", "Proportional gain of the driver's wheel-speed PI loop", ge=0
     )
     driver_ki: float = param(
-        2.0, "N*m/rad", "Integral gain of the driver's wheel-speed PI loop", ge=0
+        3.1, "N*m/rad", "Integral gain of the driver's wheel-speed PI loop", ge=0
     )
     driver_period: float = param(
         0.001,
@@ -143,6 +149,13 @@ class RobotSpec:
             if name in data and data[name] == default:
                 del data[name]
         return data
+
+    @property
+    def reflected_inertia(self) -> float:
+        """A motor rotor's inertia as its wheel joint sees it, ``gear_ratio^2 ×
+        rotor_inertia`` [kg m^2]; one motor per side (a skid base's rear wheel is
+        geared to the front one, which carries it)."""
+        return self.gear_ratio**2 * self.rotor_inertia
 
     @property
     def footprint(self) -> Footprint:
