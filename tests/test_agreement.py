@@ -8,7 +8,7 @@ from functools import cache
 import pytest
 
 from iapf.analysis.agreement import FRECHET_TOLERANCE_M, TOLERANCES, Judged, judge_agreement
-from iapf.analysis.ties import tie_probe
+from iapf.analysis.ties import Branches, moved_starts, tie_probe
 from iapf.jobs.envelope_grid import vary
 from iapf.sim.loop import RunResult, simulate
 from iapf.sim.plant import KinematicPlant
@@ -45,12 +45,13 @@ def test_default_robot_agrees_with_the_ideal_run() -> None:
 
 
 def test_slippery_wheels_are_reported_as_disagreeing() -> None:
-    # Wheel friction 0.1 cannot carry the commanded turns: the path drifts wide.
+    # Wheel friction 0.1 cannot carry the commanded launch and turns: the wheels slip
+    # and the robot falls behind its twin (2.5 s late in EN1, on a path 0.07 m off).
     ideal, physics = _pair(axis="wheel_friction", value=0.1)
     verdict = judge_agreement(ideal, physics)
     assert verdict.disagrees
-    assert "path" in verdict.failed
-    assert "Fréchet" in verdict.reason
+    assert "timing" in verdict.failed
+    assert "time-aligned RMS" in verdict.reason
     assert "bullet: torque saturated" in verdict.reason
     assert "slip peak" in verdict.reason
     assert physics.extras["slip_peak_mps"] > _pair()[1].extras["slip_peak_mps"]
@@ -70,7 +71,9 @@ def test_a_40_kg_robot_in_en3_disagrees_in_timing_with_its_motors_saturated() ->
     verdict = judge_agreement(ideal, heavy)
     assert verdict.disagrees
     assert "timing" in verdict.failed
-    assert verdict.time_delta_s > TOLERANCES.time_allowed_s(ideal.metrics.time_to_goal_s)
+    # It lags its twin all the way (time-aligned RMS), arriving late.
+    assert verdict.rms_m > TOLERANCES.rms_m
+    assert verdict.time_delta_s > 0.5
     assert heavy.extras["torque_saturated_fraction"] > 0.05  # the motors are at their limit
     assert "torque saturated" in verdict.reason
     # Its timing part is what sees the lateness: the path alone is within 0.15 m.
@@ -81,21 +84,40 @@ def test_a_40_kg_robot_in_en3_disagrees_in_timing_with_its_motors_saturated() ->
 def test_a_10_mps2_limit_shows_its_wheel_slip() -> None:
     ideal, fast = _pair("EN3", axis="a_max_mps2", value=10.0)
     verdict = judge_agreement(ideal, fast)
-    assert fast.extras["slip_peak_mps"] > 0.3  # the wheels spin at launch
+    # The wheels spin at launch (0.25 m/s here; the reflected rotor inertia takes part
+    # of the launch torque that spun them faster before it was counted).
+    assert fast.extras["slip_peak_mps"] > 0.2
     assert _pair("EN3")[1].extras["slip_peak_mps"] < 0.1
     assert Judged.of_result(fast).extras["slip_peak_mps"] == fast.extras["slip_peak_mps"]
     assert verdict.rms_m > judge_agreement(*_pair("EN3")).rms_m
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize(("planner", "env"), [("tapf", "EN4"), ("tapf", "EN5")])
-def test_tapf_in_a_bistable_scene_is_a_tie_not_a_disagreement(planner: str, env: str) -> None:
-    pytest.importorskip("mujoco")
-    scenario = resolve_scenario(env)
-    ideal, physics = _pair(env, planner, engine="mujoco")
+def _other_way(
+    env: str, planner: str, engine: str, axis: str = "default", value: float = 0.0
+) -> tuple[RunResult, Branches, RunResult]:
+    """The ideal run, its tie probe, and a physics run from the moved start whose ideal
+    run went the other way round (the engine, from 1 mm aside, passes on that side)."""
+    scenario = vary(resolve_scenario(env), axis, value)
+    ideal = simulate(scenario, planner, KinematicPlant())
     probe = tie_probe(scenario, planner, Judged.of_result(ideal))
+    side = 0 if "moved 1 mm left" in probe.why else 1
+    plant = make_plant(engine)
+    try:
+        physics = simulate(moved_starts(scenario)[side], planner, plant)
+    finally:
+        plant.close()
+    return ideal, probe, physics
+
+
+@pytest.mark.slow
+def test_tapf_in_a_bistable_scene_is_a_tie_not_a_disagreement() -> None:
+    pytest.importorskip("mujoco")
+    # With the engines matched MuJoCo no longer breaks TAPF's EN5 tie the other way
+    # from the same start (EN4 neither: it stalls on the ideal's side, its stuck path
+    # 0.11 m off, a path disagreement); from the start 1 mm aside where the ideal goes
+    # the other way, it does: metres from the ideal run, yet no plant to blame.
+    ideal, probe, physics = _other_way("EN5", "tapf", "mujoco")
     assert "bistable" in probe.why
-    # MuJoCo passes the obstacle on the other side: metres apart, yet no plant to blame.
     assert judge_agreement(ideal, physics).disagrees
     verdict = judge_agreement(ideal, physics, probe=lambda: probe)
     assert verdict.tie, verdict.reason
@@ -105,11 +127,9 @@ def test_tapf_in_a_bistable_scene_is_a_tie_not_a_disagreement(planner: str, env:
 
 @pytest.mark.slow
 def test_iapf_robust_in_en4_is_a_tie_and_iapf_in_en3_is_not_bistable() -> None:
-    # At wheel friction 0.1 Bullet takes iapf-robust round the other side of EN4's
-    # obstacle, the side the ideal itself takes from a start 1 mm to the left.
-    scenario = vary(resolve_scenario("EN4"), "wheel_friction", 0.1)
-    ideal, physics = _pair("EN4", "iapf-robust", "wheel_friction", 0.1)
-    found = tie_probe(scenario, "iapf-robust", Judged.of_result(ideal))
+    # At wheel friction 0.1 iapf-robust's ideal run of EN4 goes round the other side of
+    # the obstacle from a start 1 mm to the left; so does Bullet from there.
+    ideal, found, physics = _other_way("EN4", "iapf-robust", "bullet", "wheel_friction", 0.1)
     assert "bistable" in found.why
     assert "path shifts" in found.why
     assert len(found.runs) == 2  # the ideal and the one moved run that went the other way

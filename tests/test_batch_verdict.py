@@ -34,8 +34,10 @@ def test_batch_on_en3_with_slippery_wheels_reports_both_engines_disagreeing(
     for engine in ("bullet", "mujoco"):
         slippery = rows[(engine, 0.1)]
         assert slippery["agrees"] == "false"
-        assert "path" in slippery["agreement"].split("+")
-        assert "Fréchet" in slippery["agreement_why"]
+        # The wheels slip and the robot falls behind its twin (3.8-4.2 s late in EN3;
+        # MuJoCo also drifts wider, Fréchet 0.16 m, Bullet 0.09 m).
+        assert "timing" in slippery["agreement"].split("+")
+        assert "time-aligned RMS" in slippery["agreement_why"]
         assert "slip peak" in slippery["agreement_why"]
         grip = rows[(engine, 1.0)]
         assert grip["agrees"] == "true"

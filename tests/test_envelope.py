@@ -53,12 +53,14 @@ def test_slippery_wheels_break_the_envelope_and_the_default_holds(
     for engine in ("bullet", "mujoco"):
         slippery = ideal[("wheel_friction", engine)]
         assert not slippery.agrees
-        assert "Fréchet" in slippery.why
+        # The wheels slip and the robot falls behind its twin.
+        assert "timing" in slippery.agreement.split("+")
+        assert "time-aligned RMS" in slippery.why
     with files["csv"].open(encoding="utf-8") as handle:
         rows = list(csv.DictReader(handle))
     assert len(rows) == len(cells) == 2 * 3  # two settings, three pairs
     verdict = files["verdict"].read_text(encoding="utf-8")
-    assert "iapf EN1, wheel_friction = 0.1, bullet: Fréchet" in verdict
+    assert "iapf EN1, wheel_friction = 0.1, bullet: timing" in verdict
     assert files["heatmap_iapf"].stat().st_size > 0
     # A second call resumes from the store: nothing is run again, same verdict.
     again, _ = run_envelope(
@@ -82,20 +84,22 @@ def test_cli_refuses_an_unknown_axis_with_one_line(
 def test_weak_motors_saturate_and_the_verdict_blames_them_in_timing(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    # 0.1 N·m of stall torque is less than the 1 m/s² limit asks of a wheel: the motors
-    # saturate, the robot keeps the ideal path but arrives late.
+    # 0.1 N·m of stall torque is less than the 1 m/s² limit asks of a wheel and its
+    # reflected rotor: the motors saturate and the robot falls behind its twin (in
+    # Bullet it falls so far behind that it ends stuck).
     _, files, ideal = _one_setting(tmp_path, monkeypatch, "stall_torque_nm", 0.1)
     for engine in ("bullet", "mujoco"):
         default, weak = ideal[("default", engine)], ideal[("stall_torque_nm", engine)]
         assert default.agrees
         assert default.torque_saturated_fraction < 0.01
         assert weak.torque_saturated_fraction > 0.1
-        assert weak.agreement == "timing", weak.why
-        assert weak.time_delta_s > 1.0
+        assert "timing" in weak.agreement.split("+"), weak.why
         assert "torque saturated" in weak.why
     verdict = files["verdict"].read_text(encoding="utf-8")
     causes = verdict.split("## Where motors, traction and contact change the result")[1]
-    assert "- iapf, stall_torque_nm = 0.1: motors (2 pairs; failed timing)" in causes
+    line = next(x for x in causes.splitlines() if x.startswith("- iapf, stall_torque_nm"))
+    assert line.startswith("- iapf, stall_torque_nm = 0.1: motors (2 pairs; failed ")
+    assert "timing" in line
     assert "- iapf, default" not in causes  # at the default nothing changes the result
     # ...and the page says the scene at the default does not load the motors or tyres.
     assert "At the default setting: these scenes do not stress the robot" in causes

@@ -44,8 +44,10 @@ def test_slippery_wheels_are_reported_as_disagreeing_and_the_default_agrees(
     assert rows[("grip", "mujoco")]["agrees"] == "true"
     assert rows[("grip", "kinematic")]["agrees"] == ""  # the ideal run is the reference
     assert rows[("slippery", "bullet")]["agrees"] == "false"
-    assert "path" in rows[("slippery", "bullet")]["agreement"]
-    assert "Fréchet" in rows[("slippery", "bullet")]["agreement_why"]
+    # The wheels slip and the robot falls behind its twin (timing; its path stays
+    # within 0.1 m in Bullet).
+    assert "timing" in rows[("slippery", "bullet")]["agreement"]
+    assert "time-aligned RMS" in rows[("slippery", "bullet")]["agreement_why"]
     text = (out / "ideal_vs_physics.md").read_text(encoding="utf-8")
     assert "bullet ↔ mujoco" in text  # engine against engine, not only against the ideal
     disagreements = text.split("## Pairs that disagree")[1]
