@@ -96,10 +96,19 @@ class DwaPlanner:
         self._held = self.choose(pose, goal, obstacles)
         return self._held
 
-    def choose(self, pose: Pose, goal: tuple[float, float], obstacles: ObstacleView) -> Command:
-        """Search the dynamic window once (Fox et al. 1997, Sec. 3-4)."""
+    def choose(
+        self,
+        pose: Pose,
+        goal: tuple[float, float],
+        obstacles: ObstacleView,
+        rho: float | None = None,
+    ) -> Command:
+        """Search the dynamic window once (Fox et al. 1997, Sec. 3-4); ``rho`` [m] is the
+        distance that slows the robot near the end (default: to ``goal``; a follower
+        aiming at a point of a route gives the distance to the route's end)."""
         p = self.params
-        rho = math.hypot(goal[0] - pose.x, goal[1] - pose.y)
+        if rho is None:
+            rho = math.hypot(goal[0] - pose.x, goal[1] - pose.y)
         v, w = self.window(pose.v, pose.omega)
         if len(v) == 0 or rho <= self.controller.goal_tolerance:
             return Command(0.0, 0.0)

@@ -54,6 +54,8 @@ BUILTIN_PLANNERS: Final[Mapping[str, str]] = MappingProxyType(
         "iapf-robust": "iapf.core.robust:make",
         "dwa": "iapf.core.dwa:make",
         "navigation-function": "iapf.core.navfn:make",
+        "route-iapf": "iapf.core.route_follow:make_iapf",
+        "route-dwa": "iapf.core.route_follow:make_dwa",
     }
 )
 

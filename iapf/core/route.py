@@ -1,0 +1,340 @@
+"""A route over the known map: a grid inflated by the footprint, the cheapest path on it,
+shortcut against the same map, and the speed a robot can follow it at.
+
+This is how ground navigation crosses dense clutter (BARN's cylinder fields, say): a
+global planner over the map, then a local planner that follows the route
+(:mod:`iapf.core.route_follow`). The steps:
+
+1. **Clearance field.** Every cell of a grid of ``resolution`` over the scene (start,
+   goal and obstacles, padded by ``border``) gets its clearance: the distance from its
+   centre to the nearest obstacle surface [m], computed exactly for discs.
+2. **Inflation.** A cell is free when its clearance exceeds the robot's half-width
+   plus ``margin``. The half-width is the inscribed radius of the footprint: a route
+   follower drives along the route, so what must pass a gap is the robot's width,
+   not its circumscribed circle (which would close gaps a box robot drives through).
+3. **Cheapest path.** Dijkstra (:func:`scipy.sparse.csgraph.dijkstra`) on the free
+   cells, 8-connected; an edge costs its length times ``1 + clearance_cost · s``,
+   where ``s`` falls from 1 at the inflated boundary to 0 at ``comfort`` more
+   clearance: the route keeps to the middle of a gap and off walls when it can.
+4. **Shortcut.** Greedily, each vertex is joined to the farthest later one whose
+   straight segment keeps at least the clearance the grid path had between them
+   (capped at the comfortable clearance), so shortcutting never brings the route
+   closer to an obstacle than the cheapest path went.
+5. **Speed.** Along the route each vertex allows ``v_max · max(cos φ, turn_floor)``
+   for its turn angle φ, and the robot must be able to brake to it at ``a_max``:
+   ``v(s) <= sqrt(v_c² + 2 a_max d)`` for every vertex a distance ``d`` ahead.
+
+When no free path joins the start's cell and the goal's (a closed map), the route is
+the straight segment: the follower's local avoidance is then all there is.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from pydantic.dataclasses import dataclass as pdataclass
+from scipy.sparse import coo_matrix  # type: ignore[import-untyped]
+from scipy.sparse.csgraph import dijkstra  # type: ignore[import-untyped]
+
+from iapf.core.params import STRICT, param
+
+FloatArray = NDArray[np.float64]
+
+#: The 8 grid neighbours (row, column steps) of a cell.
+_NEIGHBOURS = ((0, 1), (1, 0), (1, 1), (1, -1))
+
+
+@pdataclass(frozen=True, config=STRICT)
+class RouteParams:
+    """Parameters of the route (chosen once on BARN's even worlds, docs/planners.md)."""
+
+    resolution: float = param(0.05, "m", "Grid cell size (BARN's 0.15 m cells, split in 3)", gt=0)
+    border: float = param(1.0, "m", "Grid reaches this far past start, goal and obstacles", ge=0)
+    margin: float = param(0.02, "m", "Clearance beyond the half-width a free cell needs", ge=0)
+    comfort: float = param(
+        0.25,
+        "m",
+        "Clearance beyond the inflated boundary at which the route cost stops rising",
+        gt=0,
+    )
+    clearance_cost: float = param(
+        3.0, "1", "Extra cost per metre at the inflated boundary (0 at comfort)", ge=0
+    )
+    turn_floor: float = param(
+        0.25,
+        "1",
+        "Speed at a sharp corner, as a fraction of v_max (turns of 75 deg and more)",
+        gt=0,
+    )
+
+
+@dataclass(frozen=True)
+class ClearanceMap:
+    """Clearance [m] from each cell centre of a grid to the nearest obstacle surface.
+
+    Attributes
+    ----------
+    origin
+        Centre of cell (0, 0) [m].
+    resolution
+        Cell size [m].
+    clearance
+        Shape (rows, columns); row ``i``, column ``j`` is the cell centred at
+        ``origin + (j, i) · resolution``.
+    """
+
+    origin: tuple[float, float]
+    resolution: float
+    clearance: FloatArray
+
+    def cell(self, x: float, y: float) -> tuple[int, int]:
+        """Row and column of the cell holding (x, y) [m], clipped to the grid."""
+        rows, cols = self.clearance.shape
+        j = round((x - self.origin[0]) / self.resolution)
+        i = round((y - self.origin[1]) / self.resolution)
+        return min(max(i, 0), rows - 1), min(max(j, 0), cols - 1)
+
+    def centre(self, i: int, j: int) -> tuple[float, float]:
+        """Centre of cell (i, j) [m]."""
+        return self.origin[0] + j * self.resolution, self.origin[1] + i * self.resolution
+
+
+def surface_clearance(points: FloatArray, centres: FloatArray, radii: FloatArray) -> FloatArray:
+    """Distance from each point (P, 2) to the nearest disc surface [m] (inf with no disc);
+    negative inside a disc."""
+    best = np.full(len(points), np.inf)
+    for (cx, cy), r in zip(centres, radii, strict=True):
+        best = np.minimum(best, np.hypot(points[:, 0] - cx, points[:, 1] - cy) - r)
+    return best
+
+
+def clearance_map(
+    centres: FloatArray, radii: FloatArray, corners: FloatArray, params: RouteParams
+) -> ClearanceMap:
+    """The clearance grid over the box spanned by ``corners`` (points, (P, 2)) and the
+    obstacles, padded by ``params.border``."""
+    pts = np.vstack([corners, centres - radii[:, None], centres + radii[:, None]])
+    low = pts.min(axis=0) - params.border
+    high = pts.max(axis=0) + params.border
+    res = params.resolution
+    cols = math.ceil((high[0] - low[0]) / res) + 1
+    rows = math.ceil((high[1] - low[1]) / res) + 1
+    gx, gy = np.meshgrid(low[0] + res * np.arange(cols), low[1] + res * np.arange(rows))
+    flat = surface_clearance(np.column_stack((gx.ravel(), gy.ravel())), centres, radii)
+    return ClearanceMap((float(low[0]), float(low[1])), res, flat.reshape(rows, cols))
+
+
+def grid_path(
+    grid: ClearanceMap,
+    start: tuple[float, float],
+    goal: tuple[float, float],
+    inflation: float,
+    params: RouteParams,
+) -> list[tuple[int, int]] | None:
+    """Cells of the cheapest 8-connected path from the free cell nearest ``start`` to
+    the free cell nearest ``goal`` (step 3 of the module docstring); None when the free
+    cells do not join them (or there is no free cell)."""
+    clear = grid.clearance
+    rows, cols = clear.shape
+    free = clear > inflation
+    if not free.any():
+        return None
+    excess = np.clip((clear - inflation) / params.comfort, 0.0, 1.0)
+    weight = 1.0 + params.clearance_cost * (1.0 - excess)  # per metre, on each cell
+    index = np.arange(rows * cols).reshape(rows, cols)
+    src: list[NDArray[Any]] = []
+    dst: list[NDArray[Any]] = []
+    cost: list[NDArray[Any]] = []
+    for di, dj in _NEIGHBOURS:
+        i0, i1 = max(0, -di), rows - max(0, di)
+        j0, j1 = max(0, -dj), cols - max(0, dj)
+        a = (slice(i0, i1), slice(j0, j1))
+        b = (slice(i0 + di, i1 + di), slice(j0 + dj, j1 + dj))
+        ok = free[a] & free[b]
+        length = grid.resolution * math.hypot(di, dj)
+        w = 0.5 * (weight[a] + weight[b]) * length
+        src.append(index[a][ok])
+        dst.append(index[b][ok])
+        cost.append(w[ok])
+    s, d, c = np.concatenate(src), np.concatenate(dst), np.concatenate(cost)
+    graph = coo_matrix(
+        (np.concatenate([c, c]), (np.concatenate([s, d]), np.concatenate([d, s]))),
+        shape=(rows * cols, rows * cols),
+    ).tocsr()
+    first = _nearest_free(grid, free, start)
+    last = _nearest_free(grid, free, goal)
+    dist, pred = dijkstra(graph, indices=first, return_predecessors=True)
+    if not math.isfinite(dist[last]):
+        return None
+    cells = [last]
+    while cells[-1] != first:
+        cells.append(int(pred[cells[-1]]))
+    cells.reverse()
+    return [(k // cols, k % cols) for k in cells]
+
+
+def _nearest_free(grid: ClearanceMap, free: NDArray[np.bool_], point: tuple[float, float]) -> int:
+    """Flat index of the free cell whose centre is nearest ``point``."""
+    _rows, cols = free.shape
+    i, j = grid.cell(*point)
+    if free[i, j]:
+        return int(i * cols + j)
+    fi, fj = np.nonzero(free)
+    k = int(np.argmin((fi - i) ** 2 + (fj - j) ** 2))
+    return int(fi[k] * cols + fj[k])
+
+
+def shortcut(
+    points: FloatArray,
+    centres: FloatArray,
+    radii: FloatArray,
+    floor: float,
+    step: float,
+) -> FloatArray:
+    """Step 4 of the module docstring: the polyline ``points`` (N, 2) with every vertex
+    joined to the farthest later one whose segment keeps the clearance the polyline
+    had between them, capped at ``floor`` [m]; segments are checked every ``step`` [m]."""
+    if len(points) <= 2:
+        return points
+    own = surface_clearance(points, centres, radii)
+    kept = [0]
+    i = 0
+    while i < len(points) - 1:
+        j = i + 1
+        need = min(floor, float(own[i]), float(own[j]))
+        while j + 1 < len(points):
+            need_next = min(need, float(own[j + 1]))
+            if not _segment_clear(points[i], points[j + 1], centres, radii, need_next, step):
+                break
+            j += 1
+            need = need_next
+        kept.append(j)
+        i = j
+    return points[kept]
+
+
+def _segment_clear(
+    a: FloatArray, b: FloatArray, centres: FloatArray, radii: FloatArray, need: float, step: float
+) -> bool:
+    n = max(2, math.ceil(float(np.hypot(*(b - a))) / step) + 1)
+    t = np.linspace(0.0, 1.0, n)[:, None]
+    seg = a[None, :] * (1.0 - t) + b[None, :] * t
+    near = np.hypot(centres[:, 0] - 0.5 * (a[0] + b[0]), centres[:, 1] - 0.5 * (a[1] + b[1]))
+    reach = 0.5 * float(np.hypot(*(b - a))) + need + radii.max(initial=0.0) + step
+    keep = near <= reach
+    return bool(surface_clearance(seg, centres[keep], radii[keep]).min(initial=np.inf) >= need)
+
+
+@dataclass(frozen=True)
+class Route:
+    """A polyline from the start to the goal, with its arc length and speed profile.
+
+    Attributes
+    ----------
+    points
+        Vertices (N, 2) [m], the start first and the goal last.
+    s
+        Arc length at each vertex [m].
+    speed
+        Speed allowed at each vertex [m/s] (turns and braking, step 5).
+    found
+        False when no free path joined start and goal (the straight segment).
+    """
+
+    points: FloatArray
+    s: FloatArray
+    speed: FloatArray
+    found: bool
+
+    @property
+    def length(self) -> float:
+        """Total length [m]."""
+        return float(self.s[-1])
+
+    def at(self, s: float) -> tuple[float, float]:
+        """The point at arc length ``s`` [m] (clipped to the route)."""
+        s = min(max(s, 0.0), self.length)
+        k = int(np.searchsorted(self.s, s, side="right")) - 1
+        k = min(max(k, 0), len(self.s) - 2)
+        span = float(self.s[k + 1] - self.s[k])
+        u = 0.0 if span <= 0.0 else (s - float(self.s[k])) / span
+        p, q = self.points[k], self.points[k + 1]
+        return float(p[0] + u * (q[0] - p[0])), float(p[1] + u * (q[1] - p[1]))
+
+    def project(self, x: float, y: float, low: float, high: float) -> float:
+        """Arc length of the point of the route nearest (x, y), searched on [low, high]."""
+        a = max(int(np.searchsorted(self.s, low, side="right")) - 1, 0)
+        b = min(int(np.searchsorted(self.s, high, side="left")) + 1, len(self.s))
+        p, q = self.points[a : b - 1], self.points[a + 1 : b]
+        if len(p) == 0:
+            return min(max(low, 0.0), self.length)
+        d = q - p
+        span = np.maximum((d * d).sum(axis=1), 1e-18)
+        u = np.clip(((x - p[:, 0]) * d[:, 0] + (y - p[:, 1]) * d[:, 1]) / span, 0.0, 1.0)
+        cx, cy = p[:, 0] + u * d[:, 0], p[:, 1] + u * d[:, 1]
+        k = int(np.argmin((cx - x) ** 2 + (cy - y) ** 2))
+        s = float(self.s[a + k] + u[k] * math.sqrt(span[k]))
+        return min(max(s, low), high)
+
+    def speed_at(self, s: float, v_now_cap: float, a_max: float) -> float:
+        """The fastest speed at arc length ``s`` [m] from which the robot can brake at
+        ``a_max`` [m/s²] to every vertex's speed ahead, capped at ``v_now_cap`` [m/s]."""
+        ahead = self.s > s
+        if not ahead.any():
+            return v_now_cap
+        d = self.s[ahead] - s
+        return float(min(v_now_cap, np.sqrt(self.speed[ahead] ** 2 + 2.0 * a_max * d).min()))
+
+
+def corner_speeds(points: FloatArray, v_max: float, turn_floor: float) -> FloatArray:
+    """Speed allowed at each vertex [m/s]: ``v_max · max(cos φ, turn_floor)`` for the turn
+    angle φ there; zero at the goal."""
+    speed = np.full(len(points), v_max)
+    if len(points) >= 3:
+        d = np.diff(points, axis=0)
+        h = np.arctan2(d[:, 1], d[:, 0])
+        turn = np.abs((h[1:] - h[:-1] + math.pi) % (2.0 * math.pi) - math.pi)
+        speed[1:-1] = v_max * np.maximum(np.cos(turn), turn_floor)
+    speed[-1] = 0.0
+    return speed
+
+
+def plan_route(
+    start: tuple[float, float],
+    goal: tuple[float, float],
+    centres: FloatArray,
+    radii: FloatArray,
+    half_width: float,
+    v_max: float,
+    params: RouteParams,
+) -> Route:
+    """The route from ``start`` to ``goal`` past discs (``centres`` (K, 2), ``radii``
+    (K,)) for a robot ``2 · half_width`` wide [m] (module docstring)."""
+    centres = np.asarray(centres, dtype=float).reshape(-1, 2)
+    radii = np.asarray(radii, dtype=float).reshape(-1)
+    ends = np.array([start, goal], dtype=float)
+    inflation = half_width + params.margin
+    found = False
+    points = ends
+    if len(radii):
+        grid = clearance_map(centres, radii, ends, params)
+        cells = grid_path(grid, start, goal, inflation, params)
+        if cells is not None:
+            found = True
+            path = np.array([grid.centre(i, j) for i, j in cells])
+            points = np.vstack([ends[:1], path, ends[1:]])
+            points = shortcut(
+                points, centres, radii, inflation + params.comfort, 0.5 * params.resolution
+            )
+    else:
+        found = True
+    seg = np.hypot(*np.diff(points, axis=0).T)
+    keep = np.concatenate([[True], seg > 1e-9])
+    keep[-1] = True
+    points = points[keep]
+    s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(points, axis=0).T))])
+    return Route(points, s, corner_speeds(points, v_max, params.turn_floor), found)

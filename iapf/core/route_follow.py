@@ -1,0 +1,289 @@
+"""``route-iapf`` and ``route-dwa``: a route over the known map (:mod:`iapf.core.route`)
+followed by a local planner.
+
+Both planners plan the route once, when built, from the scenario's obstacles at
+t = 0 (the known map), and then, each control step:
+
+1. **Progress.** The robot's position is projected on the route, searched from the
+   progress so far to ``search_ahead`` past it, so the progress never runs back
+   (a route that doubles back is not short-cut through a wall).
+2. **Moving goal.** The local planner's goal is the route's point ``lookahead``
+   further on; past the route's end it is the goal itself.
+3. **Speed.** The route's speed profile at the progress (corners, braking at the
+   robot's ``a_max``), and a clearance cap: at ``slow_clearance`` from the
+   obstacles' surfaces (beyond the half-width) the robot is at ``slow_fraction`` of
+   its top speed, rising linearly to the top speed at ``fast_clearance``.
+
+The followers:
+
+``route-iapf``
+    A potential field (the IAPF's two ingredients with sizes): unit attraction to the
+    moving goal plus, from each obstacle whose surface is within ``influence`` of the
+    robot's side (clearance beyond the half-width), a radial push
+    ``repulsion · (influence/d - 1)``, capped at ``push_cap``. The force goes through
+    the polar law (Eq. 11-14, the scenario's speed law, ``ρ`` measured to the real
+    goal), then the speed caps, then the collision shield (:mod:`iapf.core.shield`).
+``route-dwa``
+    The dynamic window approach (:mod:`iapf.core.dwa`) with the moving goal as its
+    heading target, the real goal's distance for its final slow-down, and the speed
+    caps applied to the velocity it chooses.
+
+Both take the robot's width, not its circumscribed circle, as the size that must
+pass between obstacles (the route keeps them centred in gaps): the half-width is
+:func:`half_width` of the robot spec.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, ClassVar
+
+import numpy as np
+from pydantic.dataclasses import dataclass as pdataclass
+
+from iapf.core.control import Command, ControllerParams, polar_law
+from iapf.core.dwa import DwaParams, DwaPlanner
+from iapf.core.params import STRICT, param
+from iapf.core.planning import ObstacleView, Output, Pose
+from iapf.core.route import Route, RouteParams, plan_route
+from iapf.core.shield import Motion, Shield, ShieldParams
+
+
+@pdataclass(frozen=True, config=STRICT)
+class FollowParams:
+    """Parameters shared by the route followers (chosen once on BARN's even worlds)."""
+
+    lookahead: float = param(0.8, "m", "Moving goal: this far along the route past the robot", gt=0)
+    search_ahead: float = param(1.5, "m", "Progress is searched this far past itself", gt=0)
+    slow_clearance: float = param(
+        0.02, "m", "Clearance (beyond the half-width) at which speed is slow_fraction", ge=0
+    )
+    fast_clearance: float = param(
+        0.35, "m", "Clearance (beyond the half-width) from which the top speed is allowed", gt=0
+    )
+    slow_fraction: float = param(0.3, "1", "Speed at slow_clearance, fraction of top speed", gt=0)
+    heading_gain: float = param(3.0, "1/s", "k_α of the polar law while following", gt=0)
+    shield_horizon: float = param(
+        0.6, "s", "Roll-out of route-iapf's shield (shorter than the still scenes' 1.5 s)", gt=0
+    )
+    dwa_horizon: float = param(0.8, "s", "route-dwa's heading prediction (the aim is near)", gt=0)
+
+
+@pdataclass(frozen=True, config=STRICT)
+class RouteFieldParams:
+    """Parameters of ``route-iapf``'s field."""
+
+    influence: float = param(
+        0.15, "m", "Obstacles push within this clearance (beyond the half-width)", gt=0
+    )
+    repulsion: float = param(0.3, "1", "Push relative to the unit attraction", ge=0)
+    push_cap: float = param(3.0, "1", "Cap of one obstacle's push", gt=0)
+
+
+def half_width(robot: Any) -> float:
+    """Half the robot's width [m]: of its box footprint when the spec has one
+    (``footprint_width``), else its footprint radius."""
+    width = getattr(robot, "footprint_width", None)
+    return float(width) / 2.0 if width else float(robot.footprint_radius)
+
+
+def top_speed(scenario: Any) -> float:
+    """Fastest forward speed [m/s]: the controller's, the spec's and the wheels' limits."""
+    robot = scenario.robot
+    return float(
+        min(scenario.controller.v_max, robot.v_max, robot.max_wheel_speed * robot.wheel_radius)
+    )
+
+
+class RouteTracker:
+    """The route, the progress along it and the speed caps (steps 1-3 of the module
+    docstring); one per run."""
+
+    def __init__(
+        self,
+        route: Route,
+        centres: np.ndarray,
+        radii: np.ndarray,
+        half_width: float,
+        v_max: float,
+        a_max: float,
+        params: FollowParams,
+    ) -> None:
+        self.route = route
+        self.params = params
+        self.half_width = half_width
+        self.v_max = v_max
+        self.a_max = a_max
+        self._centres = centres
+        self._radii = radii
+        self.progress = 0.0
+
+    def advance(self, x: float, y: float) -> tuple[float, float]:
+        """Update the progress for the robot at (x, y) [m]; the moving goal [m]."""
+        p = self.params
+        s = self.route.project(x, y, self.progress, self.progress + p.search_ahead)
+        self.progress = max(self.progress, s)
+        return self.route.at(self.progress + p.lookahead)
+
+    def clearance(self, x: float, y: float, obstacles: ObstacleView) -> float:
+        """Clearance of the robot's sides [m]: nearest surface minus the half-width."""
+        best = math.inf
+        for (cx, cy), r in zip(obstacles.centres, obstacles.radii, strict=True):
+            d = math.hypot(cx - x, cy - y) - r
+            if d < best:
+                best = d
+        return best - self.half_width
+
+    def speed_cap(self, clear: float) -> float:
+        """Speed allowed at the progress and this side clearance [m/s]."""
+        p = self.params
+        along = self.route.speed_at(self.progress, self.v_max, self.a_max)
+        span = max(p.fast_clearance - p.slow_clearance, 1e-9)
+        u = min(max((clear - p.slow_clearance) / span, 0.0), 1.0)
+        near = self.v_max * (p.slow_fraction + (1.0 - p.slow_fraction) * u)
+        return min(along, near)
+
+
+def _tracker(scenario: Any, params: FollowParams, route_params: RouteParams) -> RouteTracker:
+    """Plan the route of ``scenario`` (its obstacles at t = 0) and track it."""
+    robot = scenario.robot
+    centres = np.array([o.centre for o in scenario.obstacles], dtype=float).reshape(-1, 2)
+    radii = np.array([o.radius for o in scenario.obstacles], dtype=float)
+    width = half_width(robot)
+    v_max = top_speed(scenario)
+    start = (scenario.start.x, scenario.start.y)
+    goal = (scenario.goal.x, scenario.goal.y)
+    route = plan_route(start, goal, centres, radii, width, v_max, route_params)
+    return RouteTracker(route, centres, radii, width, v_max, robot.a_max, params)
+
+
+def _follow_controller(scenario: Any, params: FollowParams) -> ControllerParams:
+    ctrl = scenario.controller
+    return ControllerParams(
+        k_rho=ctrl.k_rho,
+        k_alpha=params.heading_gain,
+        v_max=top_speed(scenario),
+        omega_max=min(ctrl.omega_max, scenario.robot.omega_max),
+        goal_tolerance=ctrl.goal_tolerance,
+        law=ctrl.law,
+    )
+
+
+class RouteIapfPlanner:
+    """``route-iapf`` (module docstring); one instance per run."""
+
+    name = "route-iapf"
+    output: ClassVar[Output] = "command"
+
+    def __init__(
+        self,
+        tracker: RouteTracker,
+        controller: ControllerParams,
+        shield: Shield,
+        params: RouteFieldParams | None = None,
+    ) -> None:
+        self.tracker = tracker
+        self.controller = controller
+        self.shield = shield
+        self.params = params or RouteFieldParams()
+
+    def field(
+        self, x: float, y: float, aim: tuple[float, float], obstacles: ObstacleView
+    ) -> tuple[float, float]:
+        """Unit attraction to ``aim`` plus the pushes of the obstacles within influence."""
+        p = self.params
+        ax, ay = aim[0] - x, aim[1] - y
+        dist = max(math.hypot(ax, ay), 1e-9)
+        fx, fy = ax / dist, ay / dist
+        reach = p.influence
+        w = self.tracker.half_width
+        for (cx, cy), r in zip(obstacles.centres, obstacles.radii, strict=True):
+            dx, dy = x - cx, y - cy
+            centre = math.hypot(dx, dy)
+            d = centre - r - w
+            if d >= reach or centre <= 1e-9:
+                continue
+            push = p.repulsion * min(reach / max(d, 1e-6) - 1.0, p.push_cap)
+            fx += push * dx / centre
+            fy += push * dy / centre
+        return fx, fy
+
+    def command(self, pose: Pose, goal: tuple[float, float], obstacles: ObstacleView) -> Command:
+        """Polar law on the field toward the moving goal, speed caps, then the shield."""
+        x, y = pose.x, pose.y
+        aim = self.tracker.advance(x, y)
+        fx, fy = self.field(x, y, aim, obstacles)
+        v, omega = polar_law(x, y, pose.theta, fx, fy, goal, self.controller)
+        v = min(v, self.tracker.speed_cap(self.tracker.clearance(x, y, obstacles)))
+        return self.shield.filter(pose, Command(v, omega), obstacles)
+
+
+class RouteDwaPlanner:
+    """``route-dwa`` (module docstring); one instance per run."""
+
+    name = "route-dwa"
+    output: ClassVar[Output] = "command"
+
+    def __init__(self, tracker: RouteTracker, dwa: DwaPlanner) -> None:
+        self.tracker = tracker
+        self.dwa = dwa
+        self._held = Command(0.0, 0.0)
+        self._next = 0.0
+
+    def command(self, pose: Pose, goal: tuple[float, float], obstacles: ObstacleView) -> Command:
+        """DWA toward the moving goal every replanning period, with the speed caps."""
+        aim = self.tracker.advance(pose.x, pose.y)
+        if pose.t + 1e-9 < self._next:
+            return self._held
+        self._next = pose.t + self.dwa.params.replan
+        rho = math.hypot(goal[0] - pose.x, goal[1] - pose.y)
+        chosen = self.dwa.choose(pose, aim, obstacles, rho=rho)
+        cap = self.tracker.speed_cap(self.tracker.clearance(pose.x, pose.y, obstacles))
+        self._held = Command(min(chosen.v, cap), chosen.omega)
+        return self._held
+
+
+def _motion(scenario: Any, footprint: float) -> Motion:
+    robot, ctrl = scenario.robot, scenario.controller
+    return Motion(
+        footprint=footprint,
+        v_max=top_speed(scenario),
+        omega_max=min(ctrl.omega_max, robot.omega_max),
+        a_max=robot.a_max,
+        alpha_max=robot.alpha_max,
+        rim_speed=robot.max_wheel_speed * robot.wheel_radius,
+        half_track=0.5 * robot.track,
+    )
+
+
+def make_iapf(scenario: Any) -> RouteIapfPlanner:
+    """Factory: ``route-iapf``, a route over the known map (A*-like Dijkstra on a grid
+    inflated by the robot's half-width, shortcut) followed by a size-aware potential
+    field with a lookahead point of the route as its moving goal, and a collision shield."""
+    params = FollowParams()
+    tracker = _tracker(scenario, params, RouteParams())
+    shield = Shield(
+        _motion(scenario, tracker.half_width), ShieldParams(horizon=params.shield_horizon)
+    )
+    return RouteIapfPlanner(tracker, _follow_controller(scenario, params), shield)
+
+
+def make_dwa(scenario: Any) -> RouteDwaPlanner:
+    """Factory: ``route-dwa``, the same route followed by the dynamic window approach
+    aiming at a lookahead point of the route."""
+    params = FollowParams()
+    tracker = _tracker(scenario, params, RouteParams())
+    robot = scenario.robot
+    dwa = DwaPlanner(
+        tracker.half_width,
+        _follow_controller(scenario, params),
+        robot.max_wheel_speed * robot.wheel_radius,
+        0.5 * robot.track,
+        DwaParams(
+            accel_v=robot.a_max,
+            accel_omega=robot.alpha_max,
+            safety=0.02,
+            horizon=params.dwa_horizon,
+        ),
+    )
+    return RouteDwaPlanner(tracker, dwa)

@@ -1,0 +1,152 @@
+"""The route over the known map (iapf.core.route) and its followers (route-iapf, route-dwa)."""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from iapf.core.route import RouteParams, corner_speeds, plan_route, surface_clearance
+from iapf.sim.loop import Reason, simulate
+from iapf.sim.plant import KinematicPlant
+from iapf.world.scenario import Scenario, scenario_from_mapping
+
+PARAMS = RouteParams()
+
+
+def _wall(gap: float, y: float = 0.0, reach: float = 3.0) -> np.ndarray:
+    """Touching discs of radius 0.075 along y = ``y`` from -``reach`` to ``reach`` [m],
+    leaving a gap of ``gap`` [m] between disc surfaces centred on x = 0."""
+    offsets = 0.5 * gap + 0.075 + 0.15 * np.arange(int((reach - 0.5 * gap) / 0.15) + 1)
+    xs = np.concatenate([-offsets[::-1], offsets])
+    return np.column_stack((xs, np.full(len(xs), y)))
+
+
+def _along(points: np.ndarray, step: float = 0.01) -> np.ndarray:
+    """Points every ``step`` [m] along a polyline."""
+    out = [points[:1]]
+    for a, b in itertools.pairwise(points):
+        n = max(2, math.ceil(float(np.hypot(*(b - a))) / step) + 1)
+        t = np.linspace(0.0, 1.0, n)[1:, None]
+        out.append(a * (1.0 - t) + b * t)
+    return np.vstack(out)
+
+
+def _route_clearance(route_points: np.ndarray, centres: np.ndarray, radius: float) -> float:
+    return float(
+        surface_clearance(_along(route_points), centres, np.full(len(centres), radius)).min()
+    )
+
+
+def test_route_takes_a_gap_wider_than_the_robot_and_keeps_its_width_clear() -> None:
+    centres = _wall(0.6)  # a 0.6 m gap, robot 0.4 m wide
+    route = plan_route(
+        (0.0, -2.0), (0.0, 2.0), centres, np.full(len(centres), 0.075), 0.2, 1.0, PARAMS
+    )
+    assert route.found
+    assert route.length < 4.2  # straight through the gap, not round the wall's ends
+    assert _route_clearance(route.points, centres, 0.075) >= 0.2
+
+
+def test_inflation_closes_a_gap_narrower_than_the_robot() -> None:
+    """The same check says no to the route planned without inflation: that one goes
+    through a 0.3 m gap a 0.4 m robot cannot pass."""
+    centres = _wall(0.3)
+    radii = np.full(len(centres), 0.075)
+    inflated = plan_route((0.0, -2.0), (0.0, 2.0), centres, radii, 0.2, 1.0, PARAMS)
+    assert inflated.found
+    assert inflated.length > 6.0  # round an end of the 6 m wall
+    assert _route_clearance(inflated.points, centres, 0.075) >= 0.2
+    bare = plan_route((0.0, -2.0), (0.0, 2.0), centres, radii, 0.0, 1.0, RouteParams(margin=0.0))
+    assert bare.length < 4.2
+    assert _route_clearance(bare.points, centres, 0.075) < 0.2
+
+
+def test_a_closed_map_gives_the_straight_segment_not_found() -> None:
+    ring = np.array([(math.cos(a), math.sin(a)) for a in np.linspace(0, 2 * math.pi, 60)])
+    route = plan_route((0.0, 0.0), (5.0, 0.0), ring, np.full(60, 0.1), 0.2, 1.0, PARAMS)
+    assert not route.found
+    assert len(route.points) == 2
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    seed=st.integers(0, 10_000),
+    count=st.integers(5, 40),
+    half=st.floats(0.1, 0.3),
+)
+def test_every_found_route_keeps_the_half_width_clear(seed: int, count: int, half: float) -> None:
+    """Random disc fields: wherever a route is found, no point of it comes within the
+    robot's half-width of a disc (start and goal are kept clear of the discs)."""
+    rng = np.random.default_rng(seed)
+    centres = rng.uniform(-3.0, 3.0, (count, 2))
+    radii = rng.uniform(0.05, 0.4, count)
+    start, goal = (-4.0, -4.0), (4.0, 4.0)
+    route = plan_route(start, goal, centres, radii, half, 1.0, PARAMS)
+    assert route.points[0].tolist() == list(start)
+    assert route.points[-1].tolist() == list(goal)
+    if route.found:
+        along = _along(route.points)
+        assert float(surface_clearance(along, centres, radii).min()) >= half
+
+
+def test_corner_speed_falls_with_the_turn_and_the_goal_is_a_stop() -> None:
+    pts = np.array([(0.0, 0.0), (1.0, 0.0), (2.0, 0.2), (2.0, 1.2), (1.0, 1.2)])
+    speed = corner_speeds(pts, 2.0, 0.25)
+    assert speed[0] == 2.0
+    assert speed[1] > speed[2] >= 0.5  # 11 deg, then 79 deg
+    assert speed[3] == pytest.approx(0.5)  # 90 deg: the floor
+    assert speed[-1] == 0.0
+
+
+@settings(max_examples=30, deadline=None)
+@given(s=st.floats(0.0, 6.0), a=st.floats(0.5, 4.0))
+def test_the_speed_profile_lets_the_robot_brake_to_every_corner(s: float, a: float) -> None:
+    centres = _wall(0.6)
+    route = plan_route(
+        (0.0, -2.0), (0.0, 2.0), centres, np.full(len(centres), 0.075), 0.2, 2.0, PARAMS
+    )
+    v = route.speed_at(s, 2.0, a)
+    for sk, vk in zip(route.s, route.speed, strict=True):
+        if sk > s:
+            assert v * v <= vk * vk + 2.0 * a * (sk - s) + 1e-9
+
+
+def _gap_scene(gap: float, name: str) -> Scenario:
+    wall = _wall(gap, y=2.0)
+    return scenario_from_mapping(
+        {
+            "name": name,
+            "start": {"x": -1.0, "y": 0.0, "theta": 1.57},
+            "goal": {"x": 1.0, "y": 4.0},
+            "obstacles": [{"centre": [float(x), float(y)], "radius": 0.075} for x, y in wall],
+            "allow_overlap": True,
+            "controller": {"v_max": 1.0},
+            "simulation": {"time_limit": 40.0},
+        }
+    )
+
+
+@pytest.mark.parametrize("planner", ["route-iapf", "route-dwa"])
+def test_follower_reaches_the_goal_through_a_narrow_gap(planner: str) -> None:
+    """A 0.5 m gap in a 6 m wall, the diffbot 0.4 m wide, the start and the goal off
+    the gap's axis: the follower goes through the gap (not round the wall) without contact."""
+    scene = _gap_scene(0.5, "gap-0.5")
+    result = simulate(scene, planner, KinematicPlant())
+    assert result.reason is Reason.REACHED, result.message
+    crossing = np.flatnonzero(np.diff(np.sign(result.trajectory.y - 2.0)))
+    assert len(crossing) == 1
+    assert abs(float(result.trajectory.x[crossing[0]])) < 0.25
+
+
+@pytest.mark.parametrize("planner", ["route-iapf", "route-dwa"])
+def test_follower_goes_round_a_gap_the_robot_cannot_pass(planner: str) -> None:
+    scene = _gap_scene(0.3, "gap-0.3")
+    result = simulate(scene, planner, KinematicPlant())
+    assert result.reason is Reason.REACHED, result.message
+    crossing = np.flatnonzero(np.diff(np.sign(result.trajectory.y - 2.0)))
+    assert abs(float(result.trajectory.x[crossing[0]])) > 3.0
