@@ -11,6 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from iapf.core.route import RouteParams, corner_speeds, plan_route, surface_clearance
+from iapf.core.route_follow import half_width
 from iapf.sim.loop import Reason, simulate
 from iapf.sim.plant import KinematicPlant
 from iapf.world.scenario import Scenario, scenario_from_mapping
@@ -150,3 +151,43 @@ def test_follower_goes_round_a_gap_the_robot_cannot_pass(planner: str) -> None:
     assert result.reason is Reason.REACHED, result.message
     crossing = np.flatnonzero(np.diff(np.sign(result.trajectory.y - 2.0)))
     assert abs(float(result.trajectory.x[crossing[0]])) > 3.0
+
+
+def _jackal_gap_scene(gap: float) -> Scenario:
+    wall = _wall(gap, y=2.0)
+    return scenario_from_mapping(
+        {
+            "name": f"jackal-gap-{gap:g}",
+            "start": {"x": 0.0, "y": 0.0, "theta": 1.57},
+            "goal": {"x": 0.0, "y": 4.5},
+            "obstacles": [{"centre": [float(x), float(y)], "radius": 0.075} for x, y in wall],
+            "allow_overlap": True,
+            "robot": "jackal",
+            "controller": {"v_max": 2.0, "omega_max": 4.0},
+            "simulation": {"time_limit": 30.0},
+        }
+    )
+
+
+def test_the_route_sizes_a_box_robot_by_its_width_not_its_bounding_circle() -> None:
+    """A 0.55 m gap: wider than the Jackal's 0.43 m box, narrower than its 0.666 m
+    bounding circle. The route goes through it; grown by the circle it could not."""
+    scene = _jackal_gap_scene(0.55)
+    centres = np.array([o.centre for o in scene.obstacles])
+    radii = np.array([o.radius for o in scene.obstacles])
+    fp = scene.robot.footprint
+    ends = ((0.0, 0.0), (0.0, 4.5))
+    by_width = plan_route(*ends, centres, radii, half_width(scene.robot), 2.0, PARAMS)
+    assert by_width.length < 4.7
+    by_circle = plan_route(*ends, centres, radii, fp.radius, 2.0, PARAMS)
+    assert by_circle.length > 6.0
+
+
+@pytest.mark.parametrize("planner", ["route-iapf", "route-dwa"])
+def test_box_robot_follows_the_route_through_a_gap_its_circle_would_not_pass(planner: str) -> None:
+    """The kinematic plant judges contact against the Jackal's box: no contact, through
+    the gap."""
+    result = simulate(_jackal_gap_scene(0.55), planner, KinematicPlant())
+    assert result.reason is Reason.REACHED, result.message
+    crossing = np.flatnonzero(np.diff(np.sign(result.trajectory.y - 2.0)))
+    assert abs(float(result.trajectory.x[crossing[0]])) < 0.2

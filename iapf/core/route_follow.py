@@ -30,7 +30,8 @@ The followers:
 
 Both take the robot's width, not its circumscribed circle, as the size that must
 pass between obstacles (the route keeps them centred in gaps): the half-width is
-:func:`half_width` of the robot spec.
+:func:`half_width`, the inscribed radius of the robot spec's footprint (0.215 m for
+the Jackal's 0.508 x 0.430 m box, against 0.333 m for its bounding circle).
 """
 
 from __future__ import annotations
@@ -81,10 +82,9 @@ class RouteFieldParams:
 
 
 def half_width(robot: Any) -> float:
-    """Half the robot's width [m]: of its box footprint when the spec has one
-    (``footprint_width``), else its footprint radius."""
-    width = getattr(robot, "footprint_width", None)
-    return float(width) / 2.0 if width else float(robot.footprint_radius)
+    """Half the robot's width [m]: the radius of the largest circle inside its footprint
+    (half the box's width, or the circle's radius)."""
+    return float(robot.footprint.inscribed)
 
 
 def top_speed(scenario: Any) -> float:
