@@ -10,9 +10,10 @@ t = 0 (the known map), and then, each control step:
 2. **Moving goal.** The local planner's goal is the route's point ``lookahead``
    further on; past the route's end it is the goal itself.
 3. **Speed.** The route's speed profile at the progress (corners, braking at the
-   robot's ``a_max``), and a clearance cap: at ``slow_clearance`` from the
-   obstacles' surfaces (beyond the half-width) the robot is at ``slow_fraction`` of
-   its top speed, rising linearly to the top speed at ``fast_clearance``.
+   robot's ``a_max``), and a clearance cap: when the gap between the robot's
+   footprint (its box at its heading) and the nearest obstacle is ``slow_clearance``
+   the robot is at ``slow_fraction`` of its top speed, rising linearly to the top
+   speed at ``fast_clearance``.
 
 The followers:
 
@@ -22,11 +23,12 @@ The followers:
     robot's side (clearance beyond the half-width), a radial push
     ``repulsion · (influence/d - 1)``, capped at ``push_cap``. The force goes through
     the polar law (Eq. 11-14, the scenario's speed law, ``ρ`` measured to the real
-    goal), then the speed caps, then the collision shield (:mod:`iapf.core.shield`).
+    goal), then the speed caps, then the collision shield (:mod:`iapf.core.shield`),
+    which rolls out the footprint itself (the box, at each heading).
 ``route-dwa``
-    The dynamic window approach (:mod:`iapf.core.dwa`) with the moving goal as its
-    heading target, the real goal's distance for its final slow-down, and the speed
-    caps applied to the velocity it chooses.
+    The dynamic window approach (:mod:`iapf.core.dwa`, the footprint checked at each
+    arc pose) with the moving goal as its heading target, the real goal's distance
+    for its final slow-down, and the speed caps applied to the velocity it chooses.
 
 Both take the robot's width, not its circumscribed circle, as the size that must
 pass between obstacles (the route keeps them centred in gaps): the half-width is
@@ -44,6 +46,7 @@ from pydantic.dataclasses import dataclass as pdataclass
 
 from iapf.core.control import Command, ControllerParams, polar_law
 from iapf.core.dwa import DwaParams, DwaPlanner
+from iapf.core.footprint import Footprint
 from iapf.core.params import STRICT, param
 from iapf.core.planning import ObstacleView, Output, Pose
 from iapf.core.route import Route, RouteParams, plan_route
@@ -57,10 +60,10 @@ class FollowParams:
     lookahead: float = param(0.8, "m", "Moving goal: this far along the route past the robot", gt=0)
     search_ahead: float = param(1.5, "m", "Progress is searched this far past itself", gt=0)
     slow_clearance: float = param(
-        0.02, "m", "Clearance (beyond the half-width) at which speed is slow_fraction", ge=0
+        0.02, "m", "Footprint-to-obstacle gap at which the speed is slow_fraction", ge=0
     )
     fast_clearance: float = param(
-        0.35, "m", "Clearance (beyond the half-width) from which the top speed is allowed", gt=0
+        0.35, "m", "Footprint-to-obstacle gap from which the top speed is allowed", gt=0
     )
     slow_fraction: float = param(0.3, "1", "Speed at slow_clearance, fraction of top speed", gt=0)
     heading_gain: float = param(3.0, "1/s", "k_α of the polar law while following", gt=0)
@@ -102,20 +105,18 @@ class RouteTracker:
     def __init__(
         self,
         route: Route,
-        centres: np.ndarray,
-        radii: np.ndarray,
         half_width: float,
         v_max: float,
         a_max: float,
         params: FollowParams,
+        footprint: Footprint,
     ) -> None:
         self.route = route
+        self.footprint = footprint
         self.params = params
         self.half_width = half_width
         self.v_max = v_max
         self.a_max = a_max
-        self._centres = centres
-        self._radii = radii
         self.progress = 0.0
 
     def advance(self, x: float, y: float) -> tuple[float, float]:
@@ -125,14 +126,12 @@ class RouteTracker:
         self.progress = max(self.progress, s)
         return self.route.at(self.progress + p.lookahead)
 
-    def clearance(self, x: float, y: float, obstacles: ObstacleView) -> float:
-        """Clearance of the robot's sides [m]: nearest surface minus the half-width."""
-        best = math.inf
-        for (cx, cy), r in zip(obstacles.centres, obstacles.radii, strict=True):
-            d = math.hypot(cx - x, cy - y) - r
-            if d < best:
-                best = d
-        return best - self.half_width
+    def clearance(self, x: float, y: float, theta: float, obstacles: ObstacleView) -> float:
+        """Gap [m] between the robot's footprint (its box, at its heading) and the
+        nearest obstacle."""
+        if obstacles.size == 0:
+            return math.inf
+        return float(np.min(self.footprint.gaps(x, y, theta, obstacles.centres, obstacles.radii)))
 
     def speed_cap(self, clear: float) -> float:
         """Speed allowed at the progress and this side clearance [m/s]."""
@@ -154,7 +153,7 @@ def _tracker(scenario: Any, params: FollowParams, route_params: RouteParams) -> 
     start = (scenario.start.x, scenario.start.y)
     goal = (scenario.goal.x, scenario.goal.y)
     route = plan_route(start, goal, centres, radii, width, v_max, route_params)
-    return RouteTracker(route, centres, radii, width, v_max, robot.a_max, params)
+    return RouteTracker(route, width, v_max, robot.a_max, params, robot.footprint)
 
 
 def _follow_controller(scenario: Any, params: FollowParams) -> ControllerParams:
@@ -214,7 +213,7 @@ class RouteIapfPlanner:
         aim = self.tracker.advance(x, y)
         fx, fy = self.field(x, y, aim, obstacles)
         v, omega = polar_law(x, y, pose.theta, fx, fy, goal, self.controller)
-        v = min(v, self.tracker.speed_cap(self.tracker.clearance(x, y, obstacles)))
+        v = min(v, self.tracker.speed_cap(self.tracker.clearance(x, y, pose.theta, obstacles)))
         return self.shield.filter(pose, Command(v, omega), obstacles)
 
 
@@ -238,15 +237,19 @@ class RouteDwaPlanner:
         self._next = pose.t + self.dwa.params.replan
         rho = math.hypot(goal[0] - pose.x, goal[1] - pose.y)
         chosen = self.dwa.choose(pose, aim, obstacles, rho=rho)
-        cap = self.tracker.speed_cap(self.tracker.clearance(pose.x, pose.y, obstacles))
+        cap = self.tracker.speed_cap(self.tracker.clearance(pose.x, pose.y, pose.theta, obstacles))
         self._held = Command(min(chosen.v, cap), chosen.omega)
         return self._held
 
 
-def _motion(scenario: Any, footprint: float) -> Motion:
+def _motion(scenario: Any) -> Motion:
+    """The shield's limits; it rolls out the robot's footprint (its box, if it has one)."""
     robot, ctrl = scenario.robot, scenario.controller
+    outline = robot.footprint
     return Motion(
-        footprint=footprint,
+        footprint=outline.radius,
+        half_length=outline.half_length,
+        half_width=outline.half_width,
         v_max=top_speed(scenario),
         omega_max=min(ctrl.omega_max, robot.omega_max),
         a_max=robot.a_max,
@@ -262,9 +265,7 @@ def make_iapf(scenario: Any) -> RouteIapfPlanner:
     field with a lookahead point of the route as its moving goal, and a collision shield."""
     params = FollowParams()
     tracker = _tracker(scenario, params, RouteParams())
-    shield = Shield(
-        _motion(scenario, tracker.half_width), ShieldParams(horizon=params.shield_horizon)
-    )
+    shield = Shield(_motion(scenario), ShieldParams(horizon=params.shield_horizon))
     return RouteIapfPlanner(tracker, _follow_controller(scenario, params), shield)
 
 
@@ -285,5 +286,6 @@ def make_dwa(scenario: Any) -> RouteDwaPlanner:
             safety=0.02,
             horizon=params.dwa_horizon,
         ),
+        robot.footprint,
     )
     return RouteDwaPlanner(tracker, dwa)
