@@ -63,10 +63,10 @@ class FollowParams:
         0.02, "m", "Footprint-to-obstacle gap at which the speed is slow_fraction", ge=0
     )
     fast_clearance: float = param(
-        0.35, "m", "Footprint-to-obstacle gap from which the top speed is allowed", gt=0
+        1.0, "m", "Footprint-to-obstacle gap from which the top speed is allowed", gt=0
     )
-    slow_fraction: float = param(0.3, "1", "Speed at slow_clearance, fraction of top speed", gt=0)
-    heading_gain: float = param(3.0, "1/s", "k_α of the polar law while following", gt=0)
+    slow_fraction: float = param(0.1, "1", "Speed at slow_clearance, fraction of top speed", gt=0)
+    heading_gain: float = param(10.0, "1/s", "k_α of the polar law while following", gt=0)
     shield_horizon: float = param(
         0.6, "s", "Roll-out of route-iapf's shield (shorter than the still scenes' 1.5 s)", gt=0
     )
