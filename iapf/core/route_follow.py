@@ -13,7 +13,9 @@ t = 0 (the known map), and then, each control step:
    robot's ``a_max``), and a clearance cap: when the gap between the robot's
    footprint (its box at its heading) and the nearest obstacle is ``slow_clearance``
    the robot is at ``slow_fraction`` of its top speed, rising linearly to the top
-   speed at ``fast_clearance``.
+   speed at ``fast_clearance``. In a turn the speed is lowered so that the
+   centripetal acceleration ``v |ω|`` stays within the robot's ``a_max``: the spec's
+   limit is set by traction, and a skid-steer base that turns faster than that slips.
 
 The followers:
 
@@ -133,6 +135,12 @@ class RouteTracker:
             return math.inf
         return float(np.min(self.footprint.gaps(x, y, theta, obstacles.centres, obstacles.radii)))
 
+    def lateral_cap(self, v: float, omega: float) -> float:
+        """``v`` [m/s] lowered so the turn's centripetal acceleration ``v |ω|`` stays
+        within the robot's ``a_max`` (the spec's traction-bound limit)."""
+        turn = abs(omega)
+        return v if v * turn <= self.a_max else self.a_max / turn
+
     def speed_cap(self, clear: float) -> float:
         """Speed allowed at the progress and this side clearance [m/s]."""
         p = self.params
@@ -214,6 +222,7 @@ class RouteIapfPlanner:
         fx, fy = self.field(x, y, aim, obstacles)
         v, omega = polar_law(x, y, pose.theta, fx, fy, goal, self.controller)
         v = min(v, self.tracker.speed_cap(self.tracker.clearance(x, y, pose.theta, obstacles)))
+        v = self.tracker.lateral_cap(v, omega)
         return self.shield.filter(pose, Command(v, omega), obstacles)
 
 
@@ -238,7 +247,8 @@ class RouteDwaPlanner:
         rho = math.hypot(goal[0] - pose.x, goal[1] - pose.y)
         chosen = self.dwa.choose(pose, aim, obstacles, rho=rho)
         cap = self.tracker.speed_cap(self.tracker.clearance(pose.x, pose.y, pose.theta, obstacles))
-        self._held = Command(min(chosen.v, cap), chosen.omega)
+        v = self.tracker.lateral_cap(min(chosen.v, cap), chosen.omega)
+        self._held = Command(v, chosen.omega)
         return self._held
 
 
