@@ -10,10 +10,14 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from iapf.analysis.barn_score import barn_score
 from iapf.core.route import RouteParams, corner_speeds, plan_route, surface_clearance
 from iapf.core.route_follow import half_width
 from iapf.sim.loop import Reason, simulate
 from iapf.sim.plant import KinematicPlant
+from iapf.sim.registry import make_plant
+from iapf.world.assets import barn_sample_dir
+from iapf.world.barn import barn_scenario, load_path_cells, optimal_path_length, path_file
 from iapf.world.scenario import Scenario, scenario_from_mapping
 
 PARAMS = RouteParams()
@@ -191,3 +195,32 @@ def test_box_robot_follows_the_route_through_a_gap_its_circle_would_not_pass(pla
     assert result.reason is Reason.REACHED, result.message
     crossing = np.flatnonzero(np.diff(np.sign(result.trajectory.y - 2.0)))
     assert abs(float(result.trajectory.x[crossing[0]])) < 0.2
+
+
+@pytest.mark.parametrize("world", [0, 2, 250])
+def test_route_iapf_crosses_the_carried_barn_worlds_on_the_ideal_plant(world: int) -> None:
+    """The three BARN worlds the project carries, the Jackal, the challenge's task:
+    reached without contact, at a mean speed along the optimal path of at least
+    0.5 m/s (score >= 0.25; a score of 0.5 is t <= 2T, 1 m/s)."""
+    folder = barn_sample_dir()
+    scene = barn_scenario(folder, world, "jackal")
+    length = optimal_path_length(load_path_cells(path_file(folder, world)))
+    result = simulate(scene, "route-iapf", KinematicPlant())
+    assert result.reason is Reason.REACHED, result.message
+    assert barn_score(True, float(result.trajectory.t[-1]), length) >= 0.25
+
+
+@pytest.mark.slow
+@pytest.mark.mujoco
+@pytest.mark.parametrize("world", [0, 2])
+def test_route_iapf_crosses_carried_barn_worlds_on_mujoco(world: int) -> None:
+    """The same on MuJoCo's skid-steer Jackal, which turns slower than commanded:
+    reached without contact within the challenge's 100 s."""
+    pytest.importorskip("mujoco")
+    scene = barn_scenario(barn_sample_dir(), world, "jackal")
+    plant = make_plant("mujoco")
+    try:
+        result = simulate(scene, "route-iapf", plant)
+    finally:
+        plant.close()
+    assert result.reason is Reason.REACHED, result.message
