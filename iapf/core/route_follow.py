@@ -270,7 +270,7 @@ def _motion(scenario: Any) -> Motion:
 
 
 def make_iapf(scenario: Any) -> RouteIapfPlanner:
-    """Factory: ``route-iapf``, a route over the known map (A*-like Dijkstra on a grid
+    """Factory: ``route-iapf``, a route over the known map (Dijkstra on a grid
     inflated by the robot's half-width, shortcut) followed by a size-aware potential
     field with a lookahead point of the route as its moving goal, and a collision shield."""
     params = FollowParams()
