@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from iapf.analysis.barn_score import barn_score
-from iapf.core.route import RouteParams, corner_speeds, plan_route, surface_clearance
+from iapf.core.route import Route, RouteParams, corner_speeds, plan_route, surface_clearance
 from iapf.core.route_follow import half_width
 from iapf.sim.loop import Reason, simulate
 from iapf.sim.plant import KinematicPlant
@@ -224,3 +224,29 @@ def test_route_iapf_crosses_carried_barn_worlds_on_mujoco(world: int) -> None:
     finally:
         plant.close()
     assert result.reason is Reason.REACHED, result.message
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    x=st.floats(-3.0, 3.0),
+    y=st.floats(-3.0, 3.0),
+    low=st.floats(0.0, 5.0),
+    span=st.floats(0.0, 3.0),
+)
+def test_progress_stays_in_its_window_and_is_the_nearest_point_there(
+    x: float, y: float, low: float, span: float
+) -> None:
+    """Route.project returns an arc length in [low, high], and no point of the route in
+    that window is nearer (x, y) than the point it returns."""
+    pts = np.array([(0.0, -2.0), (0.5, -0.5), (-0.5, 0.5), (0.0, 2.0)])
+    s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
+    route = Route(pts, s, corner_speeds(pts, 1.0, 0.25), True)
+    high = min(low + span, route.length)
+    low = min(low, high)
+    got = route.project(x, y, low, high)
+    assert low - 1e-9 <= got <= high + 1e-9
+    px, py = route.at(got)
+    best = math.hypot(px - x, py - y)
+    for t in np.linspace(low, high, 200):
+        qx, qy = route.at(float(t))
+        assert best <= math.hypot(qx - x, qy - y) + 1e-6

@@ -274,10 +274,16 @@ class Route:
             return min(max(low, 0.0), self.length)
         d = q - p
         span = np.maximum((d * d).sum(axis=1), 1e-18)
-        u = np.clip(((x - p[:, 0]) * d[:, 0] + (y - p[:, 1]) * d[:, 1]) / span, 0.0, 1.0)
+        length = np.sqrt(span)
+        # Each segment's part inside [low, high], as fractions of it.
+        start = self.s[a : b - 1]
+        u_low = np.clip((low - start) / length, 0.0, 1.0)
+        u_high = np.clip((high - start) / length, 0.0, 1.0)
+        u = ((x - p[:, 0]) * d[:, 0] + (y - p[:, 1]) * d[:, 1]) / span
+        u = np.minimum(np.maximum(u, u_low), u_high)
         cx, cy = p[:, 0] + u * d[:, 0], p[:, 1] + u * d[:, 1]
         k = int(np.argmin((cx - x) ** 2 + (cy - y) ** 2))
-        s = float(self.s[a + k] + u[k] * math.sqrt(span[k]))
+        s = float(start[k] + u[k] * length[k])
         return min(max(s, low), high)
 
     def speed_at(self, s: float, v_now_cap: float, a_max: float) -> float:
