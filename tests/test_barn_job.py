@@ -161,12 +161,17 @@ def test_bad_barn_configs_are_refused_in_one_line() -> None:
         assert "\n" not in str(info.value)
 
 
+@pytest.mark.slow
 def test_export_writes_files_iapf_run_accepts(tmp_path: Path) -> None:
     out = tmp_path / "exported"
     assert main(["barn", str(DATA), "--worlds", "0,2", "--export", str(out)]) == 0
     files = sorted(out.glob("*.yaml"))
     assert [p.name for p in files] == ["barn_0.yaml", "barn_2.yaml"]
-    assert load_scenario(out / "barn_2.yaml") == barn_scenario(DATA, 2, "diffbot")
+    robot = BarnConfig(folder=str(DATA)).robot
+    assert load_scenario(out / "barn_2.yaml") == barn_scenario(DATA, 2, robot)
+    run = ["run", str(out / "barn_2.yaml"), "--planner", "dwa", "--out", str(tmp_path / "r")]
+    assert main(run) == 0
+    assert (tmp_path / "r" / "summary.json").is_file()
 
 
 def _hostile(tmp_path: Path) -> Path:
@@ -235,3 +240,29 @@ def test_job_runs_resumes_and_reproduces(
     assert main(["reproduce", str(out)]) == 0
     assert capsys.readouterr().out.rstrip().endswith(": reproduced")
     assert default_out(out).is_dir()
+
+
+def test_tables_and_figure_from_judged_runs(tmp_path: Path) -> None:
+    from iapf.batch.barn_tables import write_barn_figure, write_barn_tables
+
+    worlds = load_barn_worlds(DATA, [0, 2], "diffbot")
+    runs = [_run(0, "success", 0.3), _run(2, "collision", 0.0)]
+    summaries = summarize_barn(runs)
+    written = write_barn_tables(tmp_path, runs, summaries, worlds)
+    assert {p.name for p in written} == {
+        "barn_runs.csv",
+        "barn_summary.csv",
+        "barn_worlds.csv",
+        "barn.md",
+    }
+    with (tmp_path / "barn_worlds.csv").open() as fh:
+        table = list(csv.DictReader(fh))
+    assert [(r["world"], r["dwa/kinematic outcome"]) for r in table] == [
+        ("0", "success"),
+        ("2", "collision"),
+    ]
+    md = (tmp_path / "barn.md").read_text()
+    assert "| dwa | kinematic | 2 | 0.50 [" in md
+    assert "laser sensing" in md
+    figure = write_barn_figure(tmp_path, runs)
+    assert figure.stat().st_size > 1000
