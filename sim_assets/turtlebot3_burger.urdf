@@ -4,16 +4,16 @@
   <link name="base_link">
     <inertial>
       <origin xyz="-0.02 0 0.072" rpy="0 0 0"/>
-      <mass value="0.94"/>
-      <inertia ixx="0.004353375" ixy="0" ixz="0" iyy="0.004353375" iyz="0" izz="0.00518175"/>
+      <mass value="0.843"/>
+      <inertia ixx="0.00487359375" ixy="0" ixz="0" iyy="0.00487359375" iyz="0" izz="0.0065859375"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0.072" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.105" length="0.15"/></geometry>
+      <geometry><cylinder radius="0.125" length="0.15"/></geometry>
     </visual>
     <collision>
       <origin xyz="0 0 0.072" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.105" length="0.15"/></geometry>
+      <geometry><cylinder radius="0.125" length="0.15"/></geometry>
     </collision>
   </link>
   <link name="left_wheel">
@@ -76,7 +76,7 @@
   <joint name="rear_caster_joint" type="fixed">
     <parent link="base_link"/>
     <child link="rear_caster"/>
-    <origin xyz="-0.07875 0 -0.028" rpy="0 0 0"/>
+    <origin xyz="-0.09375 0 -0.028" rpy="0 0 0"/>
   </joint>
   <link name="front_caster">
     <inertial>
@@ -96,6 +96,6 @@
   <joint name="front_caster_joint" type="fixed">
     <parent link="base_link"/>
     <child link="front_caster"/>
-    <origin xyz="0.07875 0 -0.025" rpy="0 0 0"/>
+    <origin xyz="0.09375 0 -0.025" rpy="0 0 0"/>
   </joint>
 </robot>

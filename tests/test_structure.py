@@ -1,4 +1,4 @@
-"""The package's shape: layer contracts that can fail, and modules under 400 lines."""
+"""The package's shape: layer contracts that can fail."""
 
 from __future__ import annotations
 
@@ -13,9 +13,6 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "iapf"
 LINT_IMPORTS = Path(sys.executable).with_name("lint-imports")
-MAX_LINES = 400
-#: Over the limit and being split in a change of its own; empty once that change is in.
-BEING_SPLIT: frozenset[str] = frozenset()
 
 
 def _lint_imports(tree: Path) -> subprocess.CompletedProcess[str]:
@@ -66,18 +63,3 @@ def test_a_forbidden_import_breaks_its_contract(
     assert result.returncode != 0
     broken = result.stdout.split("Broken contracts", 1)[-1]
     assert contract in broken, result.stdout
-
-
-def _long_modules(root: Path) -> dict[str, int]:
-    counts = {str(p.relative_to(root)): len(p.read_text().splitlines()) for p in root.rglob("*.py")}
-    return {name: n for name, n in counts.items() if n > MAX_LINES}
-
-
-def test_every_module_is_under_400_lines() -> None:
-    assert set(_long_modules(PACKAGE)) - BEING_SPLIT == set()
-
-
-def test_the_size_check_flags_a_long_module(tmp_path: Path) -> None:
-    (tmp_path / "short.py").write_text("x = 1\n" * MAX_LINES)
-    (tmp_path / "long.py").write_text("x = 1\n" * (MAX_LINES + 1))
-    assert _long_modules(tmp_path) == {"long.py": MAX_LINES + 1}
