@@ -36,3 +36,6 @@ wheelbase: 0.0                  # m        [IAPF] one axle
 footprint_length: 0.0           # m        [IAPF] none: the footprint is the circle
 footprint_width: 0.0            # m        [IAPF] none: the footprint is the circle
 ground_clearance: 0.03          # m        [IAPF] chassis bottom above the ground, as before the field existed
+lidar_x: 0.0                    # m        [IAPF] laser over the axle midpoint
+lidar_y: 0.0                    # m        [IAPF]
+lidar_z: 0.15                   # m        [IAPF] above the 0.11 m chassis top, below the 0.5 m obstacles

@@ -47,3 +47,12 @@ wheelbase: 0.262                # m        [JDESC]
 footprint_length: 0.508         # m        [JDS]
 footprint_width: 0.430          # m        [JDS]
 ground_clearance: 0.0635        # m        [JDESC] 0.098 - 0.0345 m; [JDS] gives 65 mm
+# The laser as the BARN Challenge mounts it ([BARN] run.py: JACKAL_LASER_MODEL ust10,
+# JACKAL_LASER_OFFSET "-0.065 0 0.01" from the front mount). [JDESC]: front_mount is
+# mount_spacing 0.120 m ahead of mid_mount, which sits chassis_height 0.184 m above the
+# chassis origin; [JUST] jackal_description/urdf/accessories/hokuyo_ust10.urdf.xacro puts
+# the focal point 0.0474 m above the bracket. The chassis origin is 0.0635 m above the
+# ground (ground_clearance above).
+lidar_x: 0.055                  # m        [BARN][JDESC] 0.120 - 0.065
+lidar_y: 0.0                    # m        [BARN]
+lidar_z: 0.3049                 # m        [BARN][JDESC][JUST] 0.0635 + 0.184 + 0.01 + 0.0474

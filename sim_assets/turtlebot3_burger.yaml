@@ -40,3 +40,9 @@ wheelbase: 0.0                  # m        [IAPF] one axle
 footprint_length: 0.0           # m        [IAPF] none: the footprint is the circle
 footprint_width: 0.0            # m        [IAPF] none: the footprint is the circle
 ground_clearance: 0.03          # m        [IAPF] chassis bottom above the ground, as before the field existed
+# The LDS laser: ROBOTIS-GIT/turtlebot3, turtlebot3_description/urdf/turtlebot3_burger.urdf
+# (Apache-2.0): scan_joint at xyz -0.032 0 0.172 from base_link, base_joint 0.010 above
+# base_footprint (the ground); the wheel axle lies on base_link's x = 0.
+lidar_x: -0.032                 # m        [URDF]
+lidar_y: 0.0                    # m        [URDF]
+lidar_z: 0.182                  # m        [URDF] 0.010 + 0.172

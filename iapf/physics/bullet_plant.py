@@ -32,6 +32,7 @@ from iapf.core.closing import Closing
 from iapf.core.control import Command
 from iapf.core.errors import IapfError
 from iapf.physics.camera import CameraView, chase_view, render_frame
+from iapf.physics.lidar import bullet_scan
 from iapf.physics.readback import Readback
 from iapf.physics.urdf import committed_urdf_path, render_urdf
 from iapf.physics.world import IDENTITY, World, build_world, closest_clearance, configure
@@ -42,6 +43,7 @@ from iapf.sim.plant import State
 from iapf.sim.sensing import PoseSensor
 from iapf.sim.timing import PhysicsRateError, substeps
 from iapf.sim.wheels import WheelMapper
+from iapf.world.lidar import LidarModel, Scan
 from iapf.world.robot import RobotSpec
 from iapf.world.scenario import Scenario
 
@@ -118,6 +120,7 @@ class BulletPlant(FaultSafeStep, Closing):
         self._substeps: dict[float, int] = {}
         self._physics_steps = 0
         self._targets = (0.0, 0.0)
+        self._lidar: LidarModel | None = None
 
     # -- the plant contract -------------------------------------------------------
 
@@ -158,8 +161,16 @@ class BulletPlant(FaultSafeStep, Closing):
         if self._sensor is not None:
             pose = (state.x, state.y, state.theta)
             state = state._replace(sensed=self._sensor.reset(pose, self._readback.wheel_angles))
+        self._lidar = LidarModel(scenario.lidar, scenario.robot)
         self._state = state
         return self._state
+
+    def scan(self) -> Scan:
+        """The laser's scan now (:func:`iapf.physics.lidar.bullet_scan`)."""
+        if self._lidar is None:
+            raise RuntimeError("scan() before reset()")
+        s = self._state
+        return bullet_scan(self.world.client, self._lidar, (s.x, s.y, s.theta), s.t)
 
     def close(self) -> None:
         """Disconnect the physics client and remove any rendered URDF."""

@@ -17,6 +17,7 @@ import mujoco
 
 from iapf.core.closing import Closing
 from iapf.core.control import Command
+from iapf.physics_mujoco.lidar import mujoco_scan
 from iapf.physics_mujoco.mjcf import render_mjcf
 from iapf.sim.engine import FaultSafeStep
 from iapf.sim.limits import CommandLimiter
@@ -25,6 +26,7 @@ from iapf.sim.plant import State
 from iapf.sim.sensing import PoseSensor
 from iapf.sim.timing import substeps
 from iapf.sim.wheels import WheelMapper
+from iapf.world.lidar import LidarModel, Scan
 from iapf.world.scenario import Scenario
 
 
@@ -60,6 +62,7 @@ class MujocoPlant(FaultSafeStep, Closing):
         self.min_cos_tilt = 1.0
         #: Wheel torques of each physics step, kept for the benchmark's replay.
         self.torque_log: list[tuple[float, float]] | None = None
+        self._lidar: LidarModel | None = None
 
     # -- the plant contract -------------------------------------------------------
 
@@ -90,8 +93,16 @@ class MujocoPlant(FaultSafeStep, Closing):
         if self._sensor is not None:
             pose = (state.x, state.y, state.theta)
             state = state._replace(sensed=self._sensor.reset(pose, self._wheel_angles()))
+        self._lidar = LidarModel(scenario.lidar, spec)
         self._state = state
         return self._state
+
+    def scan(self) -> Scan:
+        """The laser's scan now (:func:`iapf.physics_mujoco.lidar.mujoco_scan`)."""
+        if self._model is None or self._data is None or self._lidar is None:
+            raise RuntimeError("scan() before reset()")
+        s = self._state
+        return mujoco_scan(self._model, self._data, self._lidar, (s.x, s.y, s.theta), s.t)
 
     def close(self) -> None:
         """Drop the model and data."""

@@ -13,9 +13,11 @@ from numpy.typing import NDArray
 from iapf.core.control import Command, ControllerParams, polar_law
 from iapf.core.numerics import SCALAR
 from iapf.core.planning import CommandPlanner, ForcePlanner, Planner, Pose
+from iapf.sim.laser_sight import LaserSight
 from iapf.sim.metrics import Metrics, compute_metrics
 from iapf.sim.plant import Plant
 from iapf.sim.registry import make_planner
+from iapf.sim.scanning import scanning
 from iapf.sim.termination import (
     RUNNING,
     Limits,
@@ -94,7 +96,11 @@ def simulate(scenario: Scenario, planner: Planner | str, plant: Plant) -> RunRes
     runs past ``simulation.time_limit``. A non-finite command from a command planner
     ends the run with reason ``fault``.
     """
-    if isinstance(planner, str):
+    # Under sensing: lidar the planner sees what the laser shows (iapf.sim.laser_sight).
+    sight = LaserSight(scenario, planner) if scenario.sensing == "lidar" else None
+    if sight is not None:
+        planner = sight.planner
+    elif isinstance(planner, str):
         planner = make_planner(planner, scenario)
     started = time.perf_counter()
     dt = scenario.simulation.dt
@@ -109,6 +115,9 @@ def simulate(scenario: Scenario, planner: Planner | str, plant: Plant) -> RunRes
     force = cast(ForcePlanner, planner).force if by_force else None
     command = None if by_force else cast(CommandPlanner, planner).command
     state = plant.reset(scenario)
+    if sight is not None:
+        sight.attach(scanning(plant))
+        view_at = sight.view
     v, omega = 0.0, 0.0
     planner_fault: str | None = None
     rows: list[tuple[float, float, float, float, float, float]] = []
@@ -122,6 +131,11 @@ def simulate(scenario: Scenario, planner: Planner | str, plant: Plant) -> RunRes
         if code != RUNNING:
             break
         view = view_at(state.t)
+        if sight is not None and sight.planner is not planner:  # rebuilt from a grown map
+            planner = sight.planner
+            by_force = planner.output == "force"
+            force = cast(ForcePlanner, planner).force if by_force else None
+            command = None if by_force else cast(CommandPlanner, planner).command
         if force is not None:
             fx, fy = force(x, y, goal, view)
             v, omega = polar_law(x, y, theta, fx, fy, goal, ctrl)

@@ -14,7 +14,9 @@ from typing import NamedTuple, Protocol
 from iapf.core.control import Command
 from iapf.core.footprint import Footprint
 from iapf.core.kinematics import unicycle_step
+from iapf.core.raycast import first_hits
 from iapf.sim.limits import CommandLimiter
+from iapf.world.lidar import LidarModel, Scan
 from iapf.world.motion import ObstacleMotion
 from iapf.world.scenario import Scenario
 
@@ -98,11 +100,18 @@ class KinematicPlant:
         self._motion = ObstacleMotion.of([], [], [])
         self._footprint = Footprint(0.0)
         self._limiter: CommandLimiter | None = None
+        self._lidar: LidarModel | None = None
+        self._seen = self._motion
 
     def reset(self, scenario: Scenario) -> State:
         self._motion = scenario.motion
         self._footprint = scenario.robot.footprint
         self._limiter = CommandLimiter(scenario.robot)
+        self._lidar = LidarModel(scenario.lidar, scenario.robot)
+        # The cylinders are physics.obstacle_height tall: a laser above them sees none.
+        self._seen = ObstacleMotion.of([], [], [])
+        if self._lidar.height < scenario.physics.obstacle_height:
+            self._seen = self._motion
         start = scenario.start
         self._state = self._with_contact(start.x, start.y, start.theta, 0.0)
         return self._state
@@ -131,6 +140,22 @@ class KinematicPlant:
         """Per-run figures for the run record: ``reversals`` of the applied v."""
         count = 0 if self._limiter is None else self._limiter.reversals
         return {"reversals": float(count)}
+
+    def scan(self) -> Scan:
+        """The laser's scan now: each beam's first circle, found analytically (vectorised)."""
+        lidar = self._lidar
+        if lidar is None:
+            raise RuntimeError("scan() before reset()")
+        s = self._state
+        origin = lidar.origin(s.x, s.y, s.theta)
+        hits = first_hits(
+            (origin[0], origin[1]),
+            lidar.angles + origin[2],
+            self._seen.positions(s.t),
+            self._seen.radii,
+            lidar.params.range_max,
+        )
+        return lidar.finish(hits, s.t, origin)
 
     def _with_contact(self, x: float, y: float, theta: float, t: float) -> State:
         return State(x, y, theta, t, self._motion.touches(self._footprint, x, y, theta, t))

@@ -59,6 +59,11 @@ BUILTIN_PLANNERS: Final[Mapping[str, str]] = MappingProxyType(
     }
 )
 
+#: Planners that plan over the obstacles they are built with (a map): under
+#: ``sensing: lidar`` they are built from the map of the scans so far, and rebuilt
+#: as it grows (:mod:`iapf.sim.laser_sight`).
+MAP_PLANNERS: Final = frozenset({"route-iapf", "route-dwa", "navigation-function"})
+
 #: Built-in plants: name -> ``"module:attribute"`` of a factory ``f(**options)``.
 BUILTIN_PLANTS: Final[Mapping[str, str]] = MappingProxyType(
     {

@@ -108,6 +108,12 @@ class RobotSpec:
     ground_clearance: float = param(
         0.03, "m", "Gap between the chassis bottom and flat ground", gt=0
     )
+    # -- the 2-D LiDAR's mount (iapf.world.lidar): its focal point in the base frame ----------
+    lidar_x: float = param(0.0, "m", "LiDAR focal point ahead of the base frame's origin")
+    lidar_y: float = param(0.0, "m", "LiDAR focal point left of the base frame's origin")
+    lidar_z: float = param(
+        0.15, "m", "LiDAR focal point above the ground (above the chassis and wheels)", gt=0
+    )
 
     @property
     def footprint(self) -> Footprint:
@@ -147,6 +153,13 @@ class RobotSpec:
             raise FieldValueError(
                 "footprint_width" if self.footprint_length > 0.0 else "footprint_length",
                 "a box footprint needs both footprint_length and footprint_width > 0",
+            )
+        top = max(self.ground_clearance + self.body_height, 2.0 * self.wheel_radius)
+        if self.lidar_z <= top:
+            raise FieldValueError(
+                "lidar_z",
+                f"{self.lidar_z:g} m is not above the robot's own top ({top:g} m): "
+                "the laser would see its own chassis or wheels",
             )
         box = self.footprint
         if box.is_box:

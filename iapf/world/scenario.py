@@ -30,7 +30,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Annotated, Any, Final
+from typing import Annotated, Any, Final, Literal
 
 from pydantic import (
     BaseModel,
@@ -46,6 +46,7 @@ from iapf.core.errors import FieldValueError, InputFileError
 from iapf.core.planners import IapfParams, TapfParams
 from iapf.world.assets import scenarios_dir
 from iapf.world.bounds import check_obstacle_speeds, check_run_length
+from iapf.world.lidar import LidarParams
 from iapf.world.motion import ObstacleMotion
 from iapf.world.robot import RobotSpec, robot_from_reference
 from iapf.world.scenario_validation import validate_strict
@@ -130,6 +131,9 @@ class Scenario(BaseModel):
     controller: ControllerParams = ControllerParams()
     simulation: SimulationParams = SimulationParams()
     physics: PhysicsParams = PhysicsParams()
+    #: What the planner is shown of the obstacles: the truth, or what the laser sees.
+    sensing: Literal["truth", "lidar"] = "truth"
+    lidar: LidarParams = LidarParams()
 
     @field_validator("robot", mode="before")
     @classmethod

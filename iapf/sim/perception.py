@@ -1,0 +1,225 @@
+"""What a planner is shown under ``sensing: lidar``: obstacles extracted from the scans.
+
+Each scan (:class:`iapf.world.lidar.Scan`, taken at the laser's rate) becomes circles:
+
+1. **Clusters.** The returns, in beam order, split wherever two adjacent returns lie
+   more than ``gap`` apart (or a beam between them returned nothing).
+2. **Circles.** A cluster that an algebraic circle fit (Kåsa's least squares) explains
+   with a radius in ``[fit_min_radius, fit_max_radius]``, a residual within
+   ``fit_residual`` and a centre beyond the returns (seen from the sensor) is that
+   circle; any other cluster is covered by pieces of at most ``2 piece_radius`` along
+   it, each the smallest circle about its mean that holds its returns, plus
+   ``margin``. Only surfaces the laser saw become obstacles: nothing behind them.
+3. **Tracks.** Circles are matched to the previous tracks by nearest centre within
+   ``gate`` (greedy, closest pairs first). A track's velocity is the least-squares
+   slope of its centres over the last ``window`` seconds, reported once it spans half
+   the window and only when faster than ``moving_speed`` (else zero: static).
+   Unmatched circles start tracks; an unmatched track is kept for ``memory`` seconds
+   while it lies outside the field of view or beyond the range (the laser cannot say
+   it has gone), and dropped at once when the laser looks where it was.
+
+The tracker assumes: obstacles move at constant velocity over ``window``; no two
+obstacles come within ``gate`` of each other's track between scans; the shape of what
+is seen changes little from scan to scan (a wall's pieces are re-cut each scan, and
+the ``moving_speed`` floor keeps their jitter from reading as motion).
+
+Obstacle positions are placed in the world by the laser's true pose (the sensor
+rides on the real robot); with odometry the planner's own pose may drift from it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+from pydantic.dataclasses import dataclass as pydantic_dataclass
+
+from iapf.core.params import STRICT, param
+from iapf.core.planning import ObstacleView
+from iapf.world.lidar import LidarParams, Scan
+
+
+@pydantic_dataclass(frozen=True, config=STRICT)
+class PerceptionParams:
+    """Scan-to-obstacle extraction and tracking (project choices [IAPF], one set for all
+    scenes: sized from the laser's figures and BARN's 0.075 m cylinders, see docs/sensing.md)."""
+
+    gap: float = param(
+        0.12, "m", "Adjacent returns farther apart than this split clusters", gt=0, le=2.0
+    )
+    piece_radius: float = param(
+        0.1, "m", "Largest circle a cluster's piece is covered by", gt=0, le=2.0
+    )
+    margin: float = param(0.02, "m", "Added to every covering piece's radius", ge=0, le=0.5)
+    fit_min_radius: float = param(0.2, "m", "Smallest radius a circle fit is trusted at", gt=0)
+    fit_max_radius: float = param(3.0, "m", "Largest radius a circle fit is trusted at", gt=0)
+    fit_residual: float = param(
+        0.03, "m", "Largest RMS distance of the returns from a trusted fit", gt=0
+    )
+    gate: float = param(0.3, "m", "Largest centre jump between scans of one track", gt=0)
+    window: float = param(0.5, "s", "Time span of a track's velocity fit", gt=0, le=10.0)
+    moving_speed: float = param(
+        0.15, "m/s", "Track speeds below this are reported as zero (static)", ge=0
+    )
+    memory: float = param(
+        3.0, "s", "How long a track out of the laser's view is kept", ge=0, le=60.0
+    )
+
+
+def clusters(scan: Scan, gap: float) -> list[NDArray[np.float64]]:
+    """The scan's returns as world points [m], split into clusters (step 1)."""
+    hit = np.isfinite(scan.ranges)
+    if not hit.any():
+        return []
+    x, y, yaw = scan.origin
+    a = scan.angles + yaw
+    r = np.where(hit, scan.ranges, 0.0)
+    pts = np.stack([x + r * np.cos(a), y + r * np.sin(a)], axis=-1)
+    # A break before beam i when i or i-1 missed, or the two returns are far apart.
+    step = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+    breaks = (~hit[1:]) | (~hit[:-1]) | (step > gap)
+    starts = np.flatnonzero(np.concatenate([[True], breaks]))
+    ends = np.concatenate([starts[1:], [len(pts)]])
+    return [pts[s:e] for s, e in zip(starts, ends, strict=True) if hit[s]]
+
+
+def _fit(points: NDArray[np.float64]) -> tuple[float, float, float, float] | None:
+    """Kåsa's algebraic circle fit: (cx, cy, r, RMS residual), None when degenerate."""
+    if len(points) < 5:
+        return None
+    x, y = points[:, 0], points[:, 1]
+    a = np.stack([x, y, np.ones_like(x)], axis=-1)
+    b = x * x + y * y
+    sol, *_ = np.linalg.lstsq(a, b, rcond=None)
+    cx, cy = 0.5 * sol[0], 0.5 * sol[1]
+    r2 = sol[2] + cx * cx + cy * cy
+    if not r2 > 0.0:
+        return None
+    r = math.sqrt(r2)
+    resid = float(np.sqrt(np.mean((np.hypot(x - cx, y - cy) - r) ** 2)))
+    return float(cx), float(cy), r, resid
+
+
+def circles(
+    scan: Scan, params: PerceptionParams
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The circles the scan shows (step 2): centres (M, 2) [m] and radii (M,) [m]."""
+    cs: list[tuple[float, float]] = []
+    rs: list[float] = []
+    sensor = np.asarray(scan.origin[:2])
+    for pts in clusters(scan, params.gap):
+        fit = _fit(pts)
+        if fit is not None and _trusted(fit, pts, sensor, params):
+            cs.append((fit[0], fit[1]))
+            rs.append(fit[2])
+            continue
+        along = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+        pieces = np.floor(along / (2.0 * params.piece_radius)).astype(int)
+        for k in np.unique(pieces):
+            piece = pts[pieces == k]
+            centre = piece.mean(axis=0)
+            reach = float(np.max(np.linalg.norm(piece - centre, axis=1)))
+            cs.append((float(centre[0]), float(centre[1])))
+            rs.append(reach + params.margin)
+    return np.asarray(cs, dtype=float).reshape(-1, 2), np.asarray(rs, dtype=float)
+
+
+def _trusted(
+    fit: tuple[float, float, float, float],
+    pts: NDArray[np.float64],
+    sensor: NDArray[np.float64],
+    params: PerceptionParams,
+) -> bool:
+    """Whether a circle fit stands for the cluster: radius and residual in bounds, and
+    its centre beyond the returns as seen from the sensor (a convex side was seen)."""
+    cx, cy, r, resid = fit
+    if not (params.fit_min_radius <= r <= params.fit_max_radius and resid <= params.fit_residual):
+        return False
+    seen = float(np.linalg.norm(pts.mean(axis=0) - sensor))
+    return math.hypot(cx - sensor[0], cy - sensor[1]) > seen
+
+
+@dataclass
+class _Track:
+    centre: tuple[float, float]
+    radius: float
+    seen: float
+    history: deque[tuple[float, float, float]] = field(default_factory=deque)
+    velocity: tuple[float, float] = (0.0, 0.0)
+
+
+class Tracker:
+    """Tracks of the circles seen, scan after scan (step 3 of the module docstring)."""
+
+    def __init__(self, lidar: LidarParams, params: PerceptionParams) -> None:
+        self.lidar, self.params = lidar, params
+        self.tracks: list[_Track] = []
+
+    def update(self, scan: Scan) -> ObstacleView:
+        """Take in one scan; the obstacles the planner is shown until the next."""
+        p = self.params
+        centres, radii = circles(scan, p)
+        t = scan.stamp
+        matched_track: set[int] = set()
+        matched_det: set[int] = set()
+        if self.tracks and len(radii):
+            old = np.asarray([tr.centre for tr in self.tracks])
+            dist = np.linalg.norm(old[:, None, :] - centres[None, :, :], axis=-1)
+            for flat in np.argsort(dist, axis=None):
+                i, j = divmod(int(flat), len(radii))
+                if dist[i, j] > p.gate:
+                    break
+                if i in matched_track or j in matched_det:
+                    continue
+                matched_track.add(i)
+                matched_det.add(j)
+                self._move(self.tracks[i], centres[j], float(radii[j]), t)
+        kept = [
+            tr
+            for k, tr in enumerate(self.tracks)
+            if k in matched_track or (t - tr.seen <= p.memory and not self._in_view(tr, scan))
+        ]
+        for j in range(len(radii)):
+            if j not in matched_det:
+                c = (float(centres[j, 0]), float(centres[j, 1]))
+                kept.append(_Track(c, float(radii[j]), t, deque([(t, c[0], c[1])])))
+        self.tracks = kept
+        return ObstacleView(
+            tuple(tr.centre for tr in kept),
+            tuple(tr.radius for tr in kept),
+            tuple(tr.velocity for tr in kept),
+        )
+
+    def _move(self, tr: _Track, centre: NDArray[np.float64], radius: float, t: float) -> None:
+        p = self.params
+        tr.centre, tr.radius, tr.seen = (float(centre[0]), float(centre[1])), radius, t
+        tr.history.append((t, tr.centre[0], tr.centre[1]))
+        while tr.history and t - tr.history[0][0] > p.window:
+            tr.history.popleft()
+        h = np.asarray(tr.history)
+        tr.velocity = (0.0, 0.0)
+        if h[-1, 0] - h[0, 0] >= 0.5 * p.window:
+            dt = h[:, 0] - h[:, 0].mean()
+            denom = float(np.dot(dt, dt))
+            vx = float(np.dot(dt, h[:, 1] - h[:, 1].mean()) / denom)
+            vy = float(np.dot(dt, h[:, 2] - h[:, 2].mean()) / denom)
+            if math.hypot(vx, vy) > p.moving_speed:
+                tr.velocity = (vx, vy)
+
+    def _in_view(self, tr: _Track, scan: Scan) -> bool:
+        """Whether the laser looked at where the track is (so it would have seen it)."""
+        x, y, yaw = scan.origin
+        dx, dy = tr.centre[0] - x, tr.centre[1] - y
+        d = math.hypot(dx, dy)
+        if d - tr.radius > self.lidar.range_max:
+            return False
+        bearing = (math.atan2(dy, dx) - yaw + math.pi) % (2 * math.pi) - math.pi
+        if abs(bearing) > 0.5 * self.lidar.fov:
+            return False
+        # The beam toward it: if it returned nearer than the track, the track may be
+        # hidden behind what it hit; keep it.
+        k = int(np.argmin(np.abs(scan.angles - bearing)))
+        return not scan.ranges[k] < d - tr.radius - self.params.gate
