@@ -21,6 +21,12 @@ def register(sub: Any) -> None:
     p.add_argument("--planner", choices=planner_names(), default="iapf")
     p.add_argument("--plant", choices=plant_names(), default="kinematic")
     p.add_argument("--out", type=Path, default=Path("run"), help="output folder")
+    p.add_argument(
+        "--sensing",
+        choices=("truth", "lidar"),
+        default=None,
+        help="what the planner sees: the true obstacles, or the laser's (default: the scenario's)",
+    )
     p.add_argument("--gui", action="store_true", help="open PyBullet's window (bullet plant)")
     add_force(p)
     p.add_argument(
@@ -48,6 +54,7 @@ def config_from_args(args: argparse.Namespace) -> RunConfig:
             "planner": args.planner,
             "plant": args.plant,
             "animate": args.animate,
+            "sensing": args.sensing,
         },
     )
     assert isinstance(config, RunConfig)

@@ -78,6 +78,9 @@ class RunConfig(BaseModel):
     planner: str = Field("iapf", description="planner name")
     plant: str = Field("kinematic", description="plant name")
     animate: bool = Field(False, description="also write an animation of the run")
+    sensing: Literal["truth", "lidar"] | None = Field(
+        None, description="what the planner sees, in place of the scenario's sensing"
+    )
 
     @field_validator("planner")
     @classmethod

@@ -37,6 +37,8 @@ def run(config: RunConfig, out: Path, *, force: bool = False, gui: bool = False)
     ``gui`` opens PyBullet's window (bullet plant only); it changes nothing recorded.
     """
     scenario = resolve_scenario(config.scenario)
+    if config.sensing is not None:
+        scenario = scenario.model_copy(update={"sensing": config.sensing})
     job = job_record(config)
     # Planner and plant are built first: a broken plug-in leaves no folder behind.
     planner = make_planner(config.planner, scenario)
@@ -48,7 +50,9 @@ def run(config: RunConfig, out: Path, *, force: bool = False, gui: bool = False)
     recorder = FrameRecorder(plant) if config.animate else None
     try:
         prepare_out(out, job, force=force)
-        result = simulate(scenario, planner, recorder or plant)
+        # Under lidar the loop builds the planner by name, from the laser's map only.
+        chosen = config.planner if scenario.sensing == "lidar" else planner
+        result = simulate(scenario, chosen, recorder or plant)
     finally:
         plant.close()
     record = RunRecord.from_result(result)

@@ -128,6 +128,14 @@ class LaserSight:
                 self._replan_at = t + self.map.params.replan
         return self._view
 
+    def extras(self) -> dict[str, float]:
+        """Figures for the run record: scans taken, obstacles shown last, cells mapped."""
+        return {
+            "lidar_scans": float(self.scans),
+            "lidar_obstacles_shown": float(self._view.size),
+            "lidar_map_cells": float(len(self.map.occupied)),
+        }
+
     def _build(self) -> Planner:
         assert self.name is not None
         known = self.map.obstacles() if self.name in MAP_PLANNERS else ()

@@ -154,7 +154,7 @@ def simulate(scenario: Scenario, planner: Planner | str, plant: Plant) -> RunRes
     traj = _trajectory(rows, motion)
     metrics = compute_metrics(traj, scenario, reached=reason is Reason.REACHED)
     wall = time.perf_counter() - started
-    extras = _plant_extras(plant)
+    extras = _plant_extras(plant) | ({} if sight is None else sight.extras())
     return RunResult(
         scenario.name, planner.name, plant.name, reason, message, traj, metrics, wall, extras
     )

@@ -11,9 +11,9 @@ Each scan (:class:`iapf.world.lidar.Scan`, taken at the laser's rate) becomes ci
    it, each the smallest circle about its mean that holds its returns, plus
    ``margin``. Only surfaces the laser saw become obstacles: nothing behind them.
 3. **Tracks.** Circles are matched to the previous tracks by nearest centre within
-   ``gate`` (greedy, closest pairs first). A track's velocity is the least-squares
-   slope of its centres over the last ``window`` seconds, reported once it spans half
-   the window and only when faster than ``moving_speed`` (else zero: static).
+   ``gate`` (greedy, closest pairs first). A track's velocity is the slope of its
+   centres from the oldest within the last ``window`` seconds to the newest, reported
+   once they span half the window and only when faster than ``moving_speed`` (else zero: static).
    Unmatched circles start tracks; an unmatched track is kept for ``memory`` seconds
    while it lies outside the field of view or beyond the range (the laser cannot say
    it has gone), and dropped at once when the laser looks where it was.
@@ -106,25 +106,52 @@ def _fit(points: NDArray[np.float64]) -> tuple[float, float, float, float] | Non
 def circles(
     scan: Scan, params: PerceptionParams
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """The circles the scan shows (step 2): centres (M, 2) [m] and radii (M,) [m]."""
+    """The circles the scan shows (step 2): centres (M, 2) [m] and radii (M,) [m].
+
+    A cluster is fitted only when its ends lie at least ``fit_min_radius`` apart (a
+    shorter arc pins no radius down); the covering pieces of all other clusters are
+    made at once, vectorised.
+    """
     cs: list[tuple[float, float]] = []
     rs: list[float] = []
     sensor = np.asarray(scan.origin[:2])
+    rest: list[NDArray[np.float64]] = []
     for pts in clusters(scan, params.gap):
-        fit = _fit(pts)
-        if fit is not None and _trusted(fit, pts, sensor, params):
-            cs.append((fit[0], fit[1]))
-            rs.append(fit[2])
-            continue
-        along = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
-        pieces = np.floor(along / (2.0 * params.piece_radius)).astype(int)
-        for k in np.unique(pieces):
-            piece = pts[pieces == k]
-            centre = piece.mean(axis=0)
-            reach = float(np.max(np.linalg.norm(piece - centre, axis=1)))
-            cs.append((float(centre[0]), float(centre[1])))
-            rs.append(reach + params.margin)
+        if len(pts) >= 5 and np.linalg.norm(pts[-1] - pts[0]) >= params.fit_min_radius:
+            fit = _fit(pts)
+            if fit is not None and _trusted(fit, pts, sensor, params):
+                cs.append((fit[0], fit[1]))
+                rs.append(fit[2])
+                continue
+        rest.append(pts)
+    if rest:
+        pc, pr = _pieces(rest, params)
+        cs.extend(map(tuple, pc.tolist()))
+        rs.extend(pr.tolist())
     return np.asarray(cs, dtype=float).reshape(-1, 2), np.asarray(rs, dtype=float)
+
+
+def _pieces(
+    groups: list[NDArray[np.float64]], params: PerceptionParams
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Each cluster cut into runs of at most ``2 piece_radius`` along it; each run's mean
+    and the distance to its farthest return plus ``margin``."""
+    labels = []
+    offset = 0
+    for pts in groups:
+        along = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+        piece = np.floor(along / (2.0 * params.piece_radius)).astype(int)
+        labels.append(piece + offset)
+        offset += int(piece[-1]) + 1
+    pts = np.concatenate(groups)
+    _, label = np.unique(np.concatenate(labels), return_inverse=True)
+    count = np.bincount(label).astype(float)
+    centre = np.stack(
+        [np.bincount(label, pts[:, 0]) / count, np.bincount(label, pts[:, 1]) / count], axis=-1
+    )
+    reach = np.zeros(len(count))
+    np.maximum.at(reach, label, np.linalg.norm(pts - centre[label], axis=1))
+    return centre, reach + params.margin
 
 
 def _trusted(
@@ -194,18 +221,18 @@ class Tracker:
         )
 
     def _move(self, tr: _Track, centre: NDArray[np.float64], radius: float, t: float) -> None:
+        """A matched track takes the new circle; its velocity is the slope of its centres
+        from the oldest within ``window`` to now."""
         p = self.params
         tr.centre, tr.radius, tr.seen = (float(centre[0]), float(centre[1])), radius, t
         tr.history.append((t, tr.centre[0], tr.centre[1]))
-        while tr.history and t - tr.history[0][0] > p.window:
+        while t - tr.history[0][0] > p.window:
             tr.history.popleft()
-        h = np.asarray(tr.history)
+        t0, x0, y0 = tr.history[0]
+        span = t - t0
         tr.velocity = (0.0, 0.0)
-        if h[-1, 0] - h[0, 0] >= 0.5 * p.window:
-            dt = h[:, 0] - h[:, 0].mean()
-            denom = float(np.dot(dt, dt))
-            vx = float(np.dot(dt, h[:, 1] - h[:, 1].mean()) / denom)
-            vy = float(np.dot(dt, h[:, 2] - h[:, 2].mean()) / denom)
+        if span >= 0.5 * p.window:
+            vx, vy = (tr.centre[0] - x0) / span, (tr.centre[1] - y0) / span
             if math.hypot(vx, vy) > p.moving_speed:
                 tr.velocity = (vx, vy)
 

@@ -1,0 +1,105 @@
+"""Perception under sensing: lidar: circles from scans, nothing behind walls, tracks."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from iapf.core.control import Command
+from iapf.sim.laser_sight import LaserSight
+from iapf.sim.loop import simulate
+from iapf.sim.perception import PerceptionParams, Tracker, circles
+from iapf.sim.plant import KinematicPlant
+from iapf.world.scenario import Scenario, load_scenario, scenario_from_mapping
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _scene(obstacles: list[dict[str, Any]], **extra: Any) -> Scenario:
+    data = {
+        "name": "seen",
+        "start": {"x": 0.0, "y": 0.0, "theta": 0.0},
+        "goal": {"x": 9.0, "y": 5.0},
+        "obstacles": obstacles,
+        "sensing": "lidar",
+        **extra,
+    }
+    return scenario_from_mapping(data, "seen")
+
+
+def _nearest(view_centres: tuple[tuple[float, float], ...], x: float, y: float) -> float:
+    return min((math.hypot(cx - x, cy - y) for cx, cy in view_centres), default=math.inf)
+
+
+def test_a_large_circle_is_fitted_and_a_small_one_covered() -> None:
+    scenario = _scene(
+        [{"centre": [3.0, 0.0], "radius": 0.5}, {"centre": [2.0, 2.0], "radius": 0.075}]
+    )
+    plant = KinematicPlant()
+    plant.reset(scenario)
+    centres, radii = circles(plant.scan(), PerceptionParams())
+    big = [r for (x, y), r in zip(centres.tolist(), radii.tolist(), strict=True) if x > 2.6]
+    assert len(big) == 1
+    assert big[0] == pytest.approx(0.5, abs=0.06)
+    near_small = [(x, y) for x, y in centres.tolist() if math.hypot(x - 2.0, y - 2.0) < 0.2]
+    assert near_small
+
+
+def test_nothing_behind_a_wall_or_beyond_the_range_is_shown() -> None:
+    scenario = _scene(
+        [
+            {"centre": [3.0, 0.0], "radius": 1.0},  # the wall
+            {"centre": [5.5, 0.0], "radius": 0.3},  # hidden behind it
+            {"centre": [0.0, 4.0], "radius": 0.3},  # in plain view
+            {"centre": [-10.0, -8.0], "radius": 0.3},  # beyond 10 m
+        ],
+        allow_overlap=True,
+    )
+    plant = KinematicPlant()
+    plant.reset(scenario)
+    sight = LaserSight(scenario, "dwa")
+    sight.attach(plant)
+    view = sight.view(0.0)
+    assert _nearest(view.centres, 0.0, 4.0) < 0.35  # what the laser sees is shown
+    assert _nearest(view.centres, 5.5, 0.0) > 1.0  # what it cannot see is not
+    assert _nearest(view.centres, -10.0, -8.0) > 1.0
+
+
+def _track(velocity: tuple[float, float], seconds: float = 1.5) -> tuple[float, float]:
+    scenario = _scene([{"centre": [3.0, 1.0], "radius": 0.3, "velocity": list(velocity)}])
+    plant = KinematicPlant()
+    plant.reset(scenario)
+    tracker = Tracker(scenario.lidar, PerceptionParams())
+    view = tracker.update(plant.scan())
+    steps = round(scenario.lidar.period / scenario.simulation.dt)
+    while plant.state.t < seconds:
+        for _ in range(steps):
+            plant.step(Command(0.0, 0.0), scenario.simulation.dt)
+        view = tracker.update(plant.scan())
+    x, y = 3.0 + velocity[0] * plant.state.t, 1.0 + velocity[1] * plant.state.t
+    k = min(
+        range(view.size), key=lambda i: math.hypot(view.centres[i][0] - x, view.centres[i][1] - y)
+    )
+    return view.velocities[k]
+
+
+def test_a_moving_obstacle_is_tracked_and_a_static_one_is_not_moving() -> None:
+    vx, vy = _track((0.4, -0.2))
+    assert vx == pytest.approx(0.4, abs=0.1)
+    assert vy == pytest.approx(-0.2, abs=0.1)
+    assert _track((0.0, 0.0)) == (0.0, 0.0)
+
+
+def test_truth_sensing_is_the_default_and_lidar_runs_from_the_scan() -> None:
+    en3 = load_scenario(ROOT / "scenarios" / "en3.yaml")
+    assert en3.sensing == "truth"
+    truth = simulate(en3, "iapf-robust", KinematicPlant())
+    assert "lidar_scans" not in truth.extras
+    lidar = simulate(en3.model_copy(update={"sensing": "lidar"}), "iapf-robust", KinematicPlant())
+    # One scan per laser period (40 Hz), not one per control step (100 Hz).
+    expected = lidar.trajectory.t[-1] / en3.lidar.period
+    assert lidar.extras["lidar_scans"] == pytest.approx(expected, rel=0.05)
+    assert lidar.success
