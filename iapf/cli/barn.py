@@ -55,6 +55,12 @@ def register(sub: Any) -> None:
         help=f"comma-separated (default: {','.join(defaults.plants)})",
     )
     p.add_argument("--animate", type=int, default=3, help="animate the N worst worlds (default 3)")
+    p.add_argument(
+        "--sensing",
+        choices=("truth", "lidar"),
+        default="truth",
+        help="what the planners see: the true cylinders, or the laser's (default truth)",
+    )
     p.add_argument("--no-figures", action="store_true", help="no figure")
     p.add_argument("--workers", type=int, default=None, help="processes (0: in this process)")
     p.add_argument("--scheduler", default=None, help="Dask scheduler address (instead of a pool)")
@@ -75,6 +81,7 @@ def config_from_args(args: argparse.Namespace) -> BarnConfig:
         "plants": list(args.plants),
         "figures": not args.no_figures,
         "animate": args.animate,
+        "sensing": args.sensing,
     }
     config = make_config("barn", data)
     assert isinstance(config, BarnConfig)

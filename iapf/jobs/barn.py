@@ -11,7 +11,7 @@ then the manifest (listing exactly those files) and the folder's ``index.html``.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from iapf.batch.barn import (
@@ -88,7 +88,11 @@ def barn_worlds(config: BarnConfig) -> list[BarnWorldInfo]:
     """
     folder = Path(config.folder)
     chosen = select_worlds(available_worlds(folder), config.worlds, config.sample, config.seed)
-    return load_barn_worlds(folder, chosen, config.robot)
+    worlds = load_barn_worlds(folder, chosen, config.robot)
+    if config.sensing == "truth":
+        return worlds
+    sensed = {"sensing": config.sensing}
+    return [replace(w, scenario=w.scenario.model_copy(update=sensed)) for w in worlds]
 
 
 def barn(

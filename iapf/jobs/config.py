@@ -203,6 +203,9 @@ class BarnConfig(_PlannersAndPlants):
     plants: tuple[str, ...] = Field(DEFAULT_PLANTS, description="plant names")
     figures: bool = Field(True, description="write the figure")
     animate: int = Field(0, ge=0, le=20, description="animate this many worst worlds")
+    sensing: Literal["truth", "lidar"] = Field(
+        "truth", description="what the planners see: the true cylinders, or the laser's"
+    )
 
 
 JobConfig = RunConfig | EvaluateConfig | BatchConfig | StudyJobConfig | EnvelopeConfig | BarnConfig
