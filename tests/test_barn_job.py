@@ -12,6 +12,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 from scipy.stats import binomtest
 
+from iapf.analysis.agreement import Judged, judge
 from iapf.analysis.barn_score import barn_score
 from iapf.batch import SerialFactory
 from iapf.batch.barn import (
@@ -134,17 +135,25 @@ def _row(plant: str, reason: str, frechet: float, **kw: object) -> dict[str, obj
     return row | kw
 
 
-def test_physics_run_is_judged_against_its_ideal_twin_and_can_fail() -> None:
+def test_physics_run_carries_its_verdict_and_can_fail() -> None:
     (world,) = load_barn_worlds(DATA, [2], "diffbot")
     ideal = _row("kinematic", "reached", math.nan)
-    same = judge_rows([ideal, _row("bullet", "reached", 0.05)], [world])
+
+    def judged(row: dict[str, object]) -> list[BarnRun]:
+        a = Judged("kinematic", "reached", 12.0)
+        b = Judged(str(row["plant"]), str(row["reason"]), float(row["time_to_goal_s"]))  # type: ignore[arg-type]
+        frechet = float(row["frechet_to_ideal_m"])  # type: ignore[arg-type]
+        verdict = judge(a, b, deviation=(frechet, frechet))
+        return judge_rows([ideal, row], [world], {str(row["run_hash"]): verdict})
+
+    same = judged(_row("bullet", "reached", 0.05))
     assert [(r.plant, r.agrees) for r in same] == [("bullet", True), ("kinematic", None)]
-    far = judge_rows([ideal, _row("bullet", "reached", 0.4)], [world])
+    far = judged(_row("bullet", "reached", 0.4))
     assert far[0].agrees is False
     assert "Fréchet 0.400 m" in far[0].agreement
-    crashed = judge_rows([ideal, _row("bullet", "collision", 0.05)], [world])
+    crashed = judged(_row("bullet", "collision", 0.05))
     assert crashed[0].agrees is False
-    assert "outcome kinematic reached vs bullet collision" in crashed[0].agreement
+    assert "outcome" in crashed[0].agreement
     assert crashed[0].outcome == "collision"
     assert crashed[0].score == 0.0
 
@@ -161,6 +170,7 @@ def test_bad_barn_configs_are_refused_in_one_line() -> None:
         assert "\n" not in str(info.value)
 
 
+@pytest.mark.slow
 def test_export_writes_files_iapf_run_accepts(tmp_path: Path) -> None:
     out = tmp_path / "exported"
     assert main(["barn", str(DATA), "--worlds", "0,2", "--export", str(out)]) == 0
@@ -168,6 +178,9 @@ def test_export_writes_files_iapf_run_accepts(tmp_path: Path) -> None:
     assert [p.name for p in files] == ["barn_0.yaml", "barn_2.yaml"]
     robot = BarnConfig(folder=str(DATA)).robot
     assert load_scenario(out / "barn_2.yaml") == barn_scenario(DATA, 2, robot)
+    run = ["run", str(out / "barn_2.yaml"), "--planner", "dwa", "--out", str(tmp_path / "r")]
+    assert main(run) == 0
+    assert (tmp_path / "r" / "summary.json").is_file()
 
 
 def _hostile(tmp_path: Path) -> Path:
@@ -236,3 +249,29 @@ def test_job_runs_resumes_and_reproduces(
     assert main(["reproduce", str(out)]) == 0
     assert capsys.readouterr().out.rstrip().endswith(": reproduced")
     assert default_out(out).is_dir()
+
+
+def test_tables_and_figure_from_judged_runs(tmp_path: Path) -> None:
+    from iapf.batch.barn_tables import write_barn_figure, write_barn_tables
+
+    worlds = load_barn_worlds(DATA, [0, 2], "diffbot")
+    runs = [_run(0, "success", 0.3), _run(2, "collision", 0.0)]
+    summaries = summarize_barn(runs)
+    written = write_barn_tables(tmp_path, runs, summaries, worlds)
+    assert {p.name for p in written} == {
+        "barn_runs.csv",
+        "barn_summary.csv",
+        "barn_worlds.csv",
+        "barn.md",
+    }
+    with (tmp_path / "barn_worlds.csv").open() as fh:
+        table = list(csv.DictReader(fh))
+    assert [(r["world"], r["dwa/kinematic outcome"]) for r in table] == [
+        ("0", "success"),
+        ("2", "collision"),
+    ]
+    md = (tmp_path / "barn.md").read_text()
+    assert "| dwa | kinematic | 2 | 0.50 [" in md
+    assert "laser sensing" in md
+    figure = write_barn_figure(tmp_path, runs)
+    assert figure.stat().st_size > 1000

@@ -9,9 +9,9 @@
 - :func:`barn_specs` is the batch's runs: world × planner × plant;
 - :func:`judge_rows` turns the store's rows into :class:`BarnRun` rows: the challenge's
   outcome, time and score (:mod:`iapf.analysis.barn_score`) and, for each physics
-  run, the package's agreement verdict against its ideal twin
-  (:func:`iapf.analysis.agreement.judge_outcomes`, on the Fréchet distance the batch
-  engine stores);
+  run, the package's agreement verdict against its ideal twin (the one every job
+  writes: :class:`iapf.batch.verdicts.TwinJudge`, through
+  :func:`iapf.batch.export.export_batch`);
 - :func:`summarize_barn` gives success, collision and timeout rates with 95% Wilson
   intervals, mean time and mean score per planner × plant;
 - :mod:`iapf.batch.barn_tables` writes them.
@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Final
@@ -29,11 +29,12 @@ from typing import Any, Final
 import numpy as np
 import yaml
 
-from iapf.analysis.agreement import judge_outcomes
+from iapf.analysis.agreement import Agreement
 from iapf.analysis.barn_score import OUTCOMES, judge_barn_run
 from iapf.batch.errors import BatchError
 from iapf.batch.spec import RunSpec
-from iapf.batch.summary import IDEAL_PLANT, wilson_interval
+from iapf.batch.summary import wilson_interval
+from iapf.core.outfile import write_output
 from iapf.world.barn import (
     PathClearance,
     barn_mapping,
@@ -189,21 +190,20 @@ def available_worlds(folder: Path) -> list[int]:
     return world_indices(folder)
 
 
-def export_scenarios(worlds: Sequence[BarnWorldInfo], out: Path) -> list[Path]:
+def export_scenarios(worlds: Sequence[BarnWorldInfo], out: Path, robot: str) -> list[Path]:
     """Write each world's scenario as ``out/barn_K.yaml``, a file ``iapf run`` accepts.
 
     The files hold the validated scenario in full (every parameter at its value),
-    with the robot by its name.
+    with the robot as ``robot`` named it: a bundled name, or a spec file's absolute path.
     """
     out.mkdir(parents=True, exist_ok=True)
-    written = []
+    written: list[Path] = []
     for info in worlds:
         data = info.scenario.model_dump(mode="json")
-        data["robot"] = info.scenario.robot.name
+        data["robot"] = str(Path(robot).resolve()) if robot.endswith((".yaml", ".yml")) else robot
         path = out / f"barn_{info.index}.yaml"
         header = f"# {info.scenario.description}\n"
-        path.write_text(header + yaml.safe_dump(data, sort_keys=False), encoding="utf-8")
-        written.append(path)
+        written.append(write_output(path, header + yaml.safe_dump(data, sort_keys=False)))
     return written
 
 
@@ -219,11 +219,16 @@ def barn_specs(
     ]
 
 
-def judge_rows(rows: Sequence[dict[str, Any]], worlds: Sequence[BarnWorldInfo]) -> list[BarnRun]:
-    """The store's finished rows of a BARN batch, judged (module docstring)."""
+def judge_rows(
+    rows: Sequence[dict[str, Any]],
+    worlds: Sequence[BarnWorldInfo],
+    verdicts: Mapping[str, Agreement],
+) -> list[BarnRun]:
+    """The store's finished rows of a BARN batch, judged by the challenge's rules, each
+    physics run with its verdict against the ideal twin (``verdicts`` by run hash, as
+    :func:`iapf.batch.export.export_batch` judged them)."""
     by_name = {w.scenario.name: w for w in worlds}
     done = [r for r in rows if r["status"] == "done" and r["scenario"] in by_name]
-    ideal = {r["pair_key"]: r for r in done if r["plant"] == IDEAL_PLANT}
     out = []
     for r in done:
         info = by_name[r["scenario"]]
@@ -235,14 +240,9 @@ def judge_rows(rows: Sequence[dict[str, Any]], worlds: Sequence[BarnWorldInfo]) 
             end_time_s=r["sim_time_s"],
             optimal_length_m=info.optimal_length_m,
         )
-        twin = ideal.get(r["pair_key"]) if r["plant"] != IDEAL_PLANT else None
-        agrees: bool | None = None
-        why = ""
-        if twin is not None and math.isfinite(r["frechet_to_ideal_m"]):
-            verdict = judge_outcomes(
-                (twin["plant"], twin["reason"]), (r["plant"], r["reason"]), r["frechet_to_ideal_m"]
-            )
-            agrees, why = verdict.agrees, verdict.reason
+        verdict = verdicts.get(r["run_hash"])
+        agrees = None if verdict is None else verdict.agrees
+        why = "" if verdict is None else verdict.reason
         out.append(
             BarnRun(
                 world=info.index,

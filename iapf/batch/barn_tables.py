@@ -20,6 +20,8 @@ from pathlib import Path
 from typing import Any, Final
 
 from iapf.batch.barn import BarnRun, BarnSummary, BarnWorldInfo, group_runs
+from iapf.core.outfile import open_output, output_dir, write_output
+from iapf.report.figures_style import save_figure
 from iapf.sim.record import cell_text
 
 #: The published baseline row, and how it was measured (the challenge's README).
@@ -38,7 +40,7 @@ PUBLISHED_DWA: Final = {
 
 
 def _write_csv(path: Path, names: Sequence[str], rows: Sequence[dict[str, Any]]) -> Path:
-    with path.open("w", newline="", encoding="utf-8") as fh:
+    with open_output(path, newline="") as fh:
         writer = csv.writer(fh, lineterminator="\n")
         writer.writerow(names)
         for row in rows:
@@ -88,11 +90,12 @@ def barn_markdown(summaries: Sequence[BarnSummary], worlds: int) -> str:
         "Wilson intervals; mean time over successful runs; mean score over all runs.",
         "",
         "| planner | plant | runs | success [95% CI] | collision [95% CI] | timeout [95% CI] "
-        "| mean time [s] | mean score | agrees with ideal |",
+        "| mean time [s] | mean score | physics runs agreeing with their ideal twin |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for s in summaries:
-        agree = "-" if s.judged_pairs == 0 else f"{s.agree_rate:.2f} of {s.judged_pairs}"
+        agreeing = round(s.agree_rate * s.judged_pairs) if s.judged_pairs else 0
+        agree = "-" if s.judged_pairs == 0 else f"{agreeing} of {s.judged_pairs}"
         lines.append(
             f"| {s.planner} | {s.plant} | {s.runs} "
             f"| {_cell(s.success_rate, 2)} [{_cell(s.success_ci95_low, 2)}, "
@@ -135,7 +138,7 @@ def write_barn_tables(
     names, rows = world_table(runs, worlds)
     written.append(_write_csv(out / "barn_worlds.csv", names, rows))
     md = out / "barn.md"
-    md.write_text(barn_markdown(summaries, len(worlds)), encoding="utf-8")
+    write_output(md, barn_markdown(summaries, len(worlds)))
     written.append(md)
     return written
 
@@ -180,12 +183,16 @@ def write_barn_figure(out: Path, runs: Sequence[BarnRun]) -> Path:
     for ax in axes.flat[len(groups) :]:
         ax.set_visible(False)
     for ax in axes[-1]:
-        ax.set_xlabel("mean clearance along the optimal path [m] (lower: harder)")
+        ax.set_xlabel("mean path clearance [m]")
     for ax in axes[:, 0]:
         ax.set_ylabel("score (0.5 best)")
+    fig.suptitle(
+        "Score and outcome of each world against the mean clearance along its optimal path "
+        "(lower: harder)",
+        fontsize=9,
+    )
     fig.tight_layout()
-    path = out / "figures" / "barn_score_vs_clearance.png"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100)
+    path = output_dir(out, "figures") / "barn_score_vs_clearance.png"
+    save_figure(fig, path, dpi=100)
     plt.close(fig)
     return path

@@ -37,6 +37,8 @@ from dataclasses import dataclass, field
 from multiprocessing.connection import Connection, wait
 from typing import Any, TypeVar
 
+from iapf.batch.quiet import QUIET_IMPORTS, import_quietly
+
 T = TypeVar("T")
 
 #: How long a worker may take to exit after it is asked to [s], before it is killed.
@@ -85,6 +87,7 @@ def _worker_main(conn: Connection, parent: int, preload: tuple[str, ...]) -> Non
     orphan_guard(parent)
     for module in preload:  # before "ready": imports do not count against a task's time
         importlib.import_module(module)
+    import_quietly(QUIET_IMPORTS)
     conn.send(_READY)
     while True:
         try:

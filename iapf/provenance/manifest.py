@@ -28,7 +28,8 @@ from pathlib import Path, PurePosixPath
 from typing import Any, Final
 
 from iapf.core.hashing import sha256_hex, sha256_json
-from iapf.provenance.environment import environment, sha256_file
+from iapf.core.outfile import write_output
+from iapf.provenance.environment import environment, plugin_packages, sha256_file
 from iapf.provenance.jsonable import to_jsonable as to_jsonable
 from iapf.provenance.tolerance import DEFAULT_VOLATILE_COLUMNS as DEFAULT_VOLATILE_COLUMNS
 from iapf.provenance.tolerance import ColumnTolerance as ColumnTolerance
@@ -147,10 +148,12 @@ def write_manifest(
     else:
         tol = Tolerance.from_json(tolerance)
     params_json = to_jsonable(dict(parameters), "parameters")
+    env = environment()
+    env["packages"] = {**env["packages"], **plugin_packages(job)}  # plug-ins contributed code
     data: dict[str, Any] = {
         "schema_version": SCHEMA_VERSION,
         "created_utc": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
-        **environment(),
+        **env,
         "job": _job(to_jsonable(dict(job), "job")),
         "scenarios": {
             name: dataclasses.asdict(_scenario_record(name, source))
@@ -162,11 +165,7 @@ def write_manifest(
         "tolerance": tol.to_json(),
         "files": {rel: dataclasses.asdict(rec) for rel, rec in hash_files(out_dir, files).items()},
     }
-    path = out_dir / MANIFEST_NAME
-    tmp = path.with_name(MANIFEST_NAME + ".tmp")
-    tmp.write_text(json.dumps(data, indent=2, sort_keys=False) + "\n", encoding="utf-8")
-    tmp.replace(path)
-    return path
+    return write_output(out_dir / MANIFEST_NAME, json.dumps(data, indent=2) + "\n")
 
 
 def read_manifest(path: Path) -> Manifest:
@@ -191,11 +190,17 @@ def read_manifest(path: Path) -> Manifest:
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise ManifestError(f"{path}: not a readable JSON manifest: {exc}") from exc
+        raise ManifestError(f"{path}: not a readable JSON manifest: {exc}") from None
+    except RecursionError:
+        raise ManifestError(f"{path}: not a manifest: nested too deep to read") from None
     try:
         return _parse_manifest(data)
     except ManifestError as exc:
-        raise ManifestError(f"{path}: {exc}") from exc
+        raise ManifestError(f"{path}: {exc}") from None
+    except (OverflowError, RecursionError, TypeError, ValueError) as exc:
+        # a number too large for a float, a value nested too deep, a value of no known kind
+        kind = type(exc).__name__
+        raise ManifestError(f"{path}: a value it records cannot be used ({kind})") from None
 
 
 def hash_result_files(out_dir: Path) -> dict[str, FileRecord]:

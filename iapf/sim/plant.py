@@ -16,6 +16,7 @@ from iapf.core.footprint import Footprint
 from iapf.core.kinematics import unicycle_step
 from iapf.core.raycast import first_hits
 from iapf.sim.limits import CommandLimiter
+from iapf.sim.sensing import PoseSensor
 from iapf.world.lidar import LidarModel, Scan
 from iapf.world.motion import ObstacleMotion
 from iapf.world.scenario import Scenario
@@ -89,8 +90,11 @@ class KinematicPlant:
     """The ideal unicycle (Eq. 10), integrated exactly; contact from the footprint geometry.
 
     Its only fault is a non-finite command. It is fed the command limited as every
-        plant limits it (:class:`iapf.sim.limits.CommandLimiter`, limits from the robot
-        spec), so an ideal run asks nothing of the robot that a physics run could not give.
+    plant limits it (:class:`iapf.sim.limits.CommandLimiter`, limits from the robot
+    spec), so an ideal run asks nothing of the robot that a physics run could not give.
+    It senses its pose as the physics plants do (:class:`iapf.sim.sensing.PoseSensor`:
+    odometry from its exact wheel rotations, noise, latency), so an ideal twin differs
+    from a physics run by the contact dynamics only.
     """
 
     name = "kinematic"
@@ -100,20 +104,31 @@ class KinematicPlant:
         self._motion = ObstacleMotion.of([], [], [])
         self._footprint = Footprint(0.0)
         self._limiter: CommandLimiter | None = None
+        self._sensor: PoseSensor | None = None
         self._lidar: LidarModel | None = None
         self._seen = self._motion
+        self._wheels = (0.0, 0.0)  # wheel angles [rad], for odometry
+        self._radius = self._half_track = 0.0
 
     def reset(self, scenario: Scenario) -> State:
         self._motion = scenario.motion
-        self._footprint = scenario.robot.footprint
-        self._limiter = CommandLimiter(scenario.robot)
-        self._lidar = LidarModel(scenario.lidar, scenario.robot)
+        robot = scenario.robot
+        self._footprint = robot.footprint
+        self._limiter = CommandLimiter(robot)
+        self._radius, self._half_track = float(robot.wheel_radius), 0.5 * float(robot.track)
+        self._lidar = LidarModel(scenario.lidar, robot)
         # The cylinders are physics.obstacle_height tall: a laser above them sees none.
         self._seen = ObstacleMotion.of([], [], [])
         if self._lidar.height < scenario.physics.obstacle_height:
             self._seen = self._motion
         start = scenario.start
         self._state = self._with_contact(start.x, start.y, start.theta, 0.0)
+        self._wheels = (0.0, 0.0)
+        sensor = PoseSensor(scenario.physics, robot, scenario.simulation.dt)
+        self._sensor = sensor if sensor.active else None
+        if self._sensor is not None:
+            pose = (start.x, start.y, start.theta)
+            self._state = self._state._replace(sensed=self._sensor.reset(pose, self._wheels))
         return self._state
 
     def step(self, command: Command, dt: float) -> State:
@@ -127,6 +142,15 @@ class KinematicPlant:
             command = self._limiter(command, dt)
         x, y, theta = unicycle_step(s.x, s.y, s.theta, command.v, command.omega, dt)
         self._state = self._with_contact(x, y, theta, s.t + dt)
+        if self._sensor is not None:
+            turn = command.omega * self._half_track
+            left, right = self._wheels
+            self._wheels = (
+                left + (command.v - turn) * dt / self._radius,
+                right + (command.v + turn) * dt / self._radius,
+            )
+            sensed = self._sensor.update((x, y, theta), self._wheels)
+            self._state = self._state._replace(sensed=sensed)
         return self._state
 
     @property
@@ -137,9 +161,11 @@ class KinematicPlant:
         self._motion = ObstacleMotion.of([], [], [])
 
     def extras(self) -> dict[str, float]:
-        """Per-run figures for the run record: ``reversals`` of the applied v."""
+        """Per-run figures for the run record: ``reversals`` of the applied v, and the
+        odometry drift when the pose is dead-reckoned."""
         count = 0 if self._limiter is None else self._limiter.reversals
-        return {"reversals": float(count)}
+        sensing = {} if self._sensor is None else self._sensor.extras()
+        return sensing | {"reversals": float(count)}
 
     def scan(self) -> Scan:
         """The laser's scan now: each beam's first circle, found analytically (vectorised)."""
