@@ -41,3 +41,16 @@ lint: venv
 
 clean:
 	rm -rf $(VENV) $(OUT) .pytest_cache .mypy_cache .ruff_cache
+
+# The image without a registry (docker/build_local.sh: podman or docker, a Debian base made by
+# mmdebstrap; docs/docker.md): `make image` builds iapf:local, `make image-evaluate` also runs the
+# main job in it with no network into $(IMAGE_OUT). Compare: iapf reproduce results --out
+# $(IMAGE_OUT) --compare-only.
+IMAGE_OUT ?= results.image
+.PHONY: image image-evaluate
+
+image:
+	bash docker/build_local.sh build
+
+image-evaluate:
+	bash docker/build_local.sh evaluate $(IMAGE_OUT)

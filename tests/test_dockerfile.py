@@ -54,15 +54,33 @@ def readme_main_job() -> list[str]:
     return shlex.split(found.group(1))
 
 
-def test_base_image_is_python311_slim_pinned_by_digest() -> None:
-    froms = of("FROM")
-    assert froms, "no FROM"
-    for image in froms:
-        assert re.fullmatch(
-            r"python:3\.11-slim(-bookworm)?@sha256:[0-9a-f]{64}( AS \w+)?", image, re.IGNORECASE
-        ), f"base not pinned by a sha256 digest: {image}"
+def base_default() -> str:
+    """The default of ``ARG BASE_IMAGE`` (the one ARG before the only FROM)."""
+    steps = instructions(DOCKERFILE)
+    words = [w for w, _ in steps]
+    assert words.count("FROM") == 1, "one stage"
+    before = [a for w, a in steps[: words.index("FROM")] if w == "ARG"]
+    defaults = [a.partition("=")[2] for a in before if a.startswith("BASE_IMAGE=")]
+    assert len(defaults) == 1, f"no `ARG BASE_IMAGE=...` before FROM: {before}"
+    return defaults[0]
+
+
+def test_base_image_is_an_argument_defaulting_to_python311_slim_pinned_by_digest() -> None:
+    assert of("FROM") == ["${BASE_IMAGE}"]
+    assert re.fullmatch(
+        r"python:3\.11-slim(-bookworm)?@sha256:[0-9a-f]{64}", base_default(), re.IGNORECASE
+    ), f"default base not pinned by a sha256 digest: {base_default()}"
     text = DOCKERFILE.read_text(encoding="utf-8")
     assert re.search(r"#.*seen in", text), "say in a comment where the digest was seen"
+
+
+def test_the_base_used_is_recorded_for_the_manifest() -> None:
+    steps = instructions(DOCKERFILE)
+    after = steps[[w for w, _ in steps].index("FROM") + 1 :]
+    # An ARG is out of scope after FROM unless declared again there.
+    assert ("ARG", "BASE_IMAGE") in after
+    env = " ".join(a for w, a in after if w == "ENV")
+    assert re.search(r"(^|\s)IAPF_BASE_IMAGE=\$\{BASE_IMAGE\}(\s|$)", env), env
 
 
 def test_dependencies_install_from_the_hashed_lock() -> None:

@@ -1,9 +1,10 @@
 """Trajectories as deterministic compressed ``.npz`` bytes.
 
 Encoding happens in the worker (it is the costly part of storing a run, and workers
-run in parallel); the store only writes the bytes. Zip timestamps are fixed, so the
-bytes are a pure function of the samples: a re-run that reproduces a run reproduces
-its file byte for byte.
+run in parallel); the store only writes the bytes. Zip timestamps are fixed and no
+member has ZIP64 headers, so the bytes are a pure function of the samples, whichever
+Python 3.11 patch release writes them: a re-run that reproduces a run (on the host or in
+the image) reproduces its file byte for byte.
 """
 
 from __future__ import annotations
@@ -31,9 +32,12 @@ def encode_trajectory(traj: Trajectory) -> bytes:
         for key in KEYS:
             info = zipfile.ZipInfo(f"{key}.npy", date_time=_ZIP_EPOCH)
             info.compress_type = zipfile.ZIP_DEFLATED
-            with zf.open(info, "w", force_zip64=True) as member:
-                array = np.ascontiguousarray(getattr(traj, key), dtype=float)
-                np.lib.format.write_array(member, array, allow_pickle=False)
+            member = io.BytesIO()
+            array = np.ascontiguousarray(getattr(traj, key), dtype=float)
+            np.lib.format.write_array(member, array, allow_pickle=False)
+            # Written whole, with its size known: no ZIP64 headers, whose bytes changed
+            # between Python 3.11 patch releases (3.11.2 and 3.11.7 differ).
+            zf.writestr(info, member.getvalue(), compresslevel=_LEVEL)
     return buffer.getvalue()
 
 

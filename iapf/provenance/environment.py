@@ -27,6 +27,8 @@ RECORDED_PACKAGES: Final = (
 )
 #: Environment variable naming the source commit where there is no checkout (Docker).
 GIT_COMMIT_ENV: Final = "IAPF_GIT_COMMIT"
+#: Environment variable naming the base image the Docker image was built on (null elsewhere).
+BASE_IMAGE_ENV: Final = "IAPF_BASE_IMAGE"
 _CHUNK: Final = 1 << 20
 
 
@@ -42,6 +44,7 @@ def environment() -> dict[str, Any]:
         "source_sha256": source_sha256(),
         "python": platform.python_version(),
         "packages": {name: dist_version(name) for name in RECORDED_PACKAGES},
+        "base_image": os.environ.get(BASE_IMAGE_ENV, "").strip() or None,
         "platform": {
             "system": platform.system(),
             "release": platform.release(),

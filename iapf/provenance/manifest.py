@@ -4,7 +4,8 @@ Every ``iapf run``, ``iapf evaluate``, ``iapf batch``, ``iapf study`` and
 ``iapf envelope`` output folder ends with ``manifest.json``, written last by
 :func:`write_manifest`. It records
 
-- the versions, commit, source hash and platform (:mod:`iapf.provenance.environment`);
+- the versions, commit, source hash, platform and Docker base image
+  (:mod:`iapf.provenance.environment`);
 - the job: its kind and its validated configuration as data (``{"kind": "evaluate",
   "config": {...}}``), which :mod:`iapf.jobs.reproduce` validates again and runs; never
   an output path, an executor or a command line;
