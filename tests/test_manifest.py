@@ -8,6 +8,7 @@ import importlib.metadata
 import json
 import platform
 import re
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -160,6 +161,8 @@ def test_pydantic_models_and_dataclasses_serialise() -> None:
 
 
 def test_git_commit_of_the_checkout() -> None:
+    if shutil.which("git") is None:
+        pytest.skip("git is not installed (as in the image)")
     commit, dirty = manifest.git_state()
     top = subprocess.run(
         ["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True, check=False
