@@ -180,6 +180,10 @@ cluster() {
       dask worker tcp://127.0.0.1:8786 --nworkers 1 --nthreads 1 --no-dashboard \
       --local-directory /tmp/dask-worker >/dev/null
   done
+  podman exec "$pod-scheduler" python -c "from distributed import Client
+with Client('tcp://127.0.0.1:8786', timeout=30) as client:
+    client.wait_for_workers(2, timeout=300)" >/dev/null 2>&1 \
+    || die "the two Dask workers did not join (podman logs $pod-worker-1)"
   echo "== run: iapf batch $* on the pod's scheduler and two workers, into $out/batch" >&2
   podman run --rm --pod "$pod" "${confined[@]}" --name "$pod-batch" \
     --volume "$out:/results:rw" "$IMAGE" \

@@ -134,6 +134,14 @@ def test_build_script_without_build_needs_the_image(tmp_path: Path) -> None:
     assert not out.exists(), "nothing is written before the image is there"
 
 
+def test_build_script_cluster_needs_podman(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    done = build_script("cluster", str(out), IAPF_ENGINE="true", IAPF_NO_BUILD="1")
+    assert done.returncode == 1
+    assert "cluster needs podman" in done.stderr
+    assert not out.exists()
+
+
 # ---- a run of the image itself (where podman and the image are there) -------------------------
 
 #: Set (as CI does after building) to make these tests fail, not skip, without the image.
