@@ -60,6 +60,16 @@ def field_planner(planner: str | object, scenario: Scenario) -> FieldEvaluator:
     return cast(FieldEvaluator, built)
 
 
+def has_field(planner: str, scenario: Scenario) -> bool:
+    """True when the planner named ``planner`` has a potential field to map in ``scenario``
+    (:func:`field_planner` would accept it); False too when it refuses the scene."""
+    try:
+        built = make_planner(planner, scenario)
+    except IapfError:  # e.g. a navigation function in a scene that is no sphere world
+        return False
+    return callable(getattr(built, "evaluate", None))
+
+
 def _neighbour_stack(a: FloatArray) -> FloatArray:
     """The 8 neighbours of every interior node, shape (8, ny-2, nx-2)."""
     ny, nx = a.shape

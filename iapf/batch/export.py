@@ -2,15 +2,19 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass
 from pathlib import Path
+from types import MappingProxyType
 
+from iapf.analysis.agreement import Agreement
 from iapf.batch.figures import write_figures
 from iapf.batch.spec import RunSpec
 from iapf.batch.store import RunStore
 from iapf.batch.summary import GroupSummary, fill_deviations, summarize, write_summary_csv
+from iapf.batch.verdicts import TwinJudge, with_verdict_columns
+from iapf.core.outfile import output_dir
 from iapf.sim.record import batch_columns, write_runs_csv
 
 
@@ -28,6 +32,8 @@ class Exported:
         The rows of ``summary.csv``.
     deviations
         Ideal-vs-physics pairs newly computed.
+    verdicts
+        The agreement verdict of every judged physics run, by run hash.
     """
 
     runs_csv: Path
@@ -35,6 +41,7 @@ class Exported:
     figures: tuple[Path, ...]
     summaries: tuple[GroupSummary, ...]
     deviations: int
+    verdicts: Mapping[str, Agreement]
 
 
 def export_batch(
@@ -47,15 +54,21 @@ def export_batch(
 ) -> Exported:
     """Fill in deviations, then write the tables (and figures) of the runs of ``specs``.
 
-    Only the batch's own runs are exported, even when the store holds others.
+    Only the batch's own runs are exported, even when the store holds others. Each
+    physics run with an ideal twin carries the agreement verdict's columns
+    (:mod:`iapf.batch.verdicts`).
     """
     hashes = [s.run_hash for s in specs]
     pairs = fill_deviations(store, hashes, executor)
     rows = store.rows(hashes)
-    summaries = summarize(rows)
+    stored = store.records(hashes)
+    verdicts = TwinJudge(store, specs, stored).against_ideal(stored)
+    records = with_verdict_columns(stored, verdicts)
+    summaries = summarize(rows, {h: v.agreement for h, v in verdicts.items()})
     runs_csv, summary_csv = out / "runs.csv", out / "summary.csv"
-    records = store.records(hashes)
     write_runs_csv(runs_csv, records, batch_columns(records))
     write_summary_csv(summary_csv, summaries)
-    made = write_figures(rows, out / "figures") if figures else []
-    return Exported(runs_csv, summary_csv, tuple(made), tuple(summaries), pairs)
+    made = write_figures(rows, output_dir(out, "figures")) if figures else []
+    return Exported(
+        runs_csv, summary_csv, tuple(made), tuple(summaries), pairs, MappingProxyType(verdicts)
+    )

@@ -35,6 +35,7 @@ from typing import TYPE_CHECKING, Final
 from iapf.core.errors import IapfError
 from iapf.core.hashing import sha256_json
 from iapf.jobs.config import (
+    BarnConfig,
     BatchConfig,
     EnvelopeConfig,
     EvaluateConfig,
@@ -44,6 +45,7 @@ from iapf.jobs.config import (
     job_record,
     parse_job,
 )
+from iapf.jobs.reproduce_inputs import check_inputs_inside
 from iapf.provenance.environment import sha256_file
 from iapf.provenance.filecompare import FileComparison as FileComparison
 from iapf.provenance.filecompare import Verdict as Verdict
@@ -145,7 +147,7 @@ def default_jobs(workers: int = 2) -> dict[str, JobRunner]:
     return {
         "run": run_job,
         "evaluate": evaluate_job,
-        **{kind: pooled_job for kind in ("batch", "study", "envelope")},
+        **{kind: pooled_job for kind in ("batch", "study", "envelope", "barn")},
     }
 
 
@@ -159,6 +161,10 @@ def _store_job(config: JobConfig, out: Path, factory: ExecutorFactory) -> object
         from iapf.jobs.study import study
 
         return study(config, out, factory)
+    if isinstance(config, BarnConfig):
+        from iapf.jobs.barn import barn
+
+        return barn(config, out, factory)
     assert isinstance(config, EnvelopeConfig)
     from iapf.jobs.envelope import envelope
 
@@ -198,6 +204,7 @@ def reproduce(
     original = Path(original)
     manifest = read_manifest(original)
     config = parse_job(manifest.job, f"{original / MANIFEST_NAME}: job")
+    check_inputs_inside(config, original)
     out = default_out(original) if out is None else Path(out)
     if out.resolve() == original.resolve():
         raise ReproduceError(f"{out}: the re-run needs a folder other than the original")

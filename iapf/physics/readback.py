@@ -14,18 +14,15 @@ import math
 import pybullet as p
 
 from iapf.physics.frames import yaw_of
-from iapf.physics.world import World
+from iapf.physics.world import SCAN_UP_TO, World
 from iapf.sim.plant import State
-from iapf.world.body import GROUND_CLEARANCE
+from iapf.sim.wheels import skid_slip
 from iapf.world.robot import RobotSpec
 from iapf.world.scenario import Scenario
 
 #: Slack [m] added to :func:`touch_reach` for round-off in the pose and the obstacles'
 #: positions.
 TOUCH_SLACK = 0.02
-#: Above this many obstacles one query for all the robot's contacts is cheaper than a
-#: distance test per obstacle.
-SCAN_UP_TO = 16
 
 
 def touch_reach(spec: RobotSpec, tip_angle: float) -> float:
@@ -35,7 +32,7 @@ def touch_reach(spec: RobotSpec, tip_angle: float) -> float:
     height z above or below the axle moves sideways by at most |z| sin φ; past
     ``tip_angle`` the run is a fault anyway. Plus :data:`TOUCH_SLACK`.
     """
-    above = GROUND_CLEARANCE + spec.body_height - spec.wheel_radius  # chassis top
+    above = spec.ground_clearance + spec.body_height - spec.wheel_radius  # chassis top
     height = max(above, spec.wheel_radius)  # the wheels reach r above and below
     lean = height * math.sin(min(tip_angle, 0.5 * math.pi))
     return spec.footprint_radius + lean + TOUCH_SLACK
@@ -69,6 +66,7 @@ class Readback:
         self.com_offset = world.com_offset
         self.radius = spec.wheel_radius
         self.half_track = 0.5 * spec.track
+        self.skid = spec.drive == "skid"
         self.tip_angle = phys.tip_angle
         self.cos_tip = math.cos(phys.tip_angle)
         self.slip_threshold = phys.slip_threshold
@@ -160,7 +158,8 @@ class Readback:
         )
 
     def wheel_slip(self, theta: float) -> float:
-        """Larger of the two wheels' slip [m/s]: rim speed minus ground speed along the heading.
+        """Larger of the two wheels' slip [m/s]: rim speed minus ground speed along the heading
+        (a skid base: :func:`iapf.sim.wheels.skid_slip`, its scrub left out).
 
         A wheel centre at lateral offset ``s`` from the centre of mass (left +) moves
         along the heading at ``v_fwd − ω_z s`` while the robot is upright. Also
@@ -179,6 +178,8 @@ class Readback:
             self.peak_skid = skid
         self.wheel_speeds = (left[1], right[1])
         self.wheel_angles = (left[0], right[0])
+        if self.skid:
+            return skid_slip(self.radius, left[1], right[1], forward)
         slip_left = abs(left[1] * self.radius - (forward - wz * (self.half_track - cy)))
         slip_right = abs(right[1] * self.radius - (forward + wz * (self.half_track + cy)))
         return float(max(slip_left, slip_right))

@@ -24,7 +24,7 @@ from iapf.sim.motor import WheelDrives
 from iapf.sim.plant import State
 from iapf.sim.sensing import PoseSensor
 from iapf.sim.timing import substeps
-from iapf.sim.wheels import WheelMapper
+from iapf.sim.wheels import WheelMapper, skid_slip
 from iapf.world.scenario import Scenario
 
 
@@ -144,7 +144,9 @@ class MujocoPlant(FaultSafeStep, Closing):
         self._wheel_q = (left, right)
         free = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "robot_free")
         self._free_q, self._free_v = int(model.jnt_qposadr[free]), int(model.jnt_dofadr[free])
-        robot_names = ("chassis", "rear_caster", "front_caster", "left_wheel", "right_wheel")
+        parts = ("rear_caster", "front_caster") if scenario.robot.drive != "skid" else ()
+        wheels = tuple(f"{name}_wheel" for name, _, _ in scenario.robot.wheel_offsets)
+        robot_names = ("chassis", *parts, *wheels)
         geom = mujoco.mjtObj.mjOBJ_GEOM
         self._robot_geoms = frozenset(mujoco.mj_name2id(model, geom, n) for n in robot_names)
         self._obstacle_geoms = frozenset(
@@ -256,10 +258,13 @@ class MujocoPlant(FaultSafeStep, Closing):
         self.peak_skid = max(self.peak_skid, skid)
         dl, dr = self._wheel_dofs
         half, radius = 0.5 * spec.track, spec.wheel_radius
-        slip = max(
-            abs(float(data.qvel[dl]) * radius - (forward - wz * half)),
-            abs(float(data.qvel[dr]) * radius - (forward + wz * half)),
-        )
+        if spec.drive == "skid":
+            slip = skid_slip(radius, float(data.qvel[dl]), float(data.qvel[dr]), forward)
+        else:
+            slip = max(
+                abs(float(data.qvel[dl]) * radius - (forward - wz * half)),
+                abs(float(data.qvel[dr]) * radius - (forward + wz * half)),
+            )
         self.peak_slip = max(self.peak_slip, slip)
         if slip <= phys.slip_threshold:
             self._slip_since = None
