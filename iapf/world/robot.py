@@ -189,13 +189,6 @@ class RobotSpec:
                 "footprint_width" if self.footprint_length > 0.0 else "footprint_length",
                 "a box footprint needs both footprint_length and footprint_width > 0",
             )
-        top = max(self.ground_clearance + self.body_height, 2.0 * self.wheel_radius)
-        if self.lidar_z <= top:
-            raise FieldValueError(
-                "lidar_z",
-                f"{self.lidar_z:g} m is not above the robot's own top ({top:g} m): "
-                "the laser would see its own chassis or wheels",
-            )
         box = self.footprint
         if box.is_box:
             half_l, half_w = box.half_length, box.half_width
@@ -237,6 +230,18 @@ class RobotSpec:
                 f"{self.caster_radius:g} m makes the casters reach {caster:.3g} m from the "
                 f"centre, outside footprint_radius = {footprint:g} m (at most "
                 f"{(1 - CASTER_SETBACK) * footprint:.3g} m fits)",
+            )
+        return self
+
+    @model_validator(mode="after")
+    def _lidar_above_the_robot(self) -> RobotSpec:
+        """The laser's mount, judged once the body it sits on is known to be sound."""
+        top = max(self.ground_clearance + self.body_height, 2.0 * self.wheel_radius)
+        if self.lidar_z <= top:
+            raise FieldValueError(
+                "lidar_z",
+                f"{self.lidar_z:g} m is not above the robot's own top ({top:g} m): "
+                "the laser would see its own chassis or wheels",
             )
         return self
 
