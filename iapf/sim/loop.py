@@ -14,9 +14,11 @@ from iapf.core.control import Command, ControllerParams, polar_law
 from iapf.core.errors import IapfError
 from iapf.core.numerics import SCALAR
 from iapf.core.planning import CommandPlanner, ForcePlanner, Planner, Pose
+from iapf.sim.laser_sight import LaserSight
 from iapf.sim.metrics import Metrics, compute_metrics
 from iapf.sim.plant import Plant
 from iapf.sim.registry import make_planner
+from iapf.sim.scanning import scanning
 from iapf.sim.termination import (
     RUNNING,
     Limits,
@@ -101,7 +103,11 @@ def simulate(scenario: Scenario, planner: Planner | str, plant: Plant) -> RunRes
     its sensing reports, and when the two differ at the end the message gives the
     sensed distance to the goal beside the true one.
     """
-    if isinstance(planner, str):
+    # Under sensing: lidar the planner sees what the laser shows (iapf.sim.laser_sight).
+    sight = LaserSight(scenario, planner) if scenario.sensing == "lidar" else None
+    if sight is not None:
+        planner = sight.planner
+    elif isinstance(planner, str):
         planner = make_planner(planner, scenario)
     started = time.perf_counter()
     dt = scenario.simulation.dt
@@ -120,6 +126,9 @@ def simulate(scenario: Scenario, planner: Planner | str, plant: Plant) -> RunRes
     except (Exception, SystemExit) as exc:  # a plug-in's fault, reported in one line
         raise PlantFaultError(f"plant {plant.name!r}: reset failed: {_one_line(exc)}") from None
     max_steps = math.ceil(limits.time_limit / dt) + 1
+    if sight is not None:
+        sight.attach(scanning(plant))
+        view_at = sight.view
     v, omega = 0.0, 0.0
     planner_fault: str | None = None
     rows: list[tuple[float, float, float, float, float, float]] = []
@@ -139,6 +148,11 @@ def simulate(scenario: Scenario, planner: Planner | str, plant: Plant) -> RunRes
         if code != RUNNING:
             break
         view = view_at(state.t)
+        if sight is not None and sight.planner is not planner:  # rebuilt from a grown map
+            planner = sight.planner
+            by_force = planner.output == "force"
+            force = cast(ForcePlanner, planner).force if by_force else None
+            command = None if by_force else cast(CommandPlanner, planner).command
         try:
             if force is not None:
                 fx, fy = force(x, y, goal, view)
@@ -167,7 +181,7 @@ def simulate(scenario: Scenario, planner: Planner | str, plant: Plant) -> RunRes
     traj = _trajectory(rows, motion)
     metrics = compute_metrics(traj, scenario, reached=reason is Reason.REACHED)
     wall = time.perf_counter() - started
-    extras = _plant_extras(plant)
+    extras = _plant_extras(plant) | ({} if sight is None else sight.extras())
     return RunResult(
         scenario.name, planner.name, plant.name, reason, message, traj, metrics, wall, extras
     )

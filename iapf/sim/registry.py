@@ -54,8 +54,15 @@ BUILTIN_PLANNERS: Final[Mapping[str, str]] = MappingProxyType(
         "iapf-robust": "iapf.core.robust:make",
         "dwa": "iapf.core.dwa:make",
         "navigation-function": "iapf.core.navfn:make",
+        "route-iapf": "iapf.core.route_follow:make_iapf",
+        "route-dwa": "iapf.core.route_follow:make_dwa",
     }
 )
+
+#: Planners that plan over the obstacles they are built with (a map): under
+#: ``sensing: lidar`` they are built from the map of the scans so far, and rebuilt
+#: as it grows (:mod:`iapf.sim.laser_sight`).
+MAP_PLANNERS: Final = frozenset({"route-iapf", "route-dwa", "navigation-function"})
 
 #: Built-in plants: name -> ``"module:attribute"`` of a factory ``f(**options)``.
 BUILTIN_PLANTS: Final[Mapping[str, str]] = MappingProxyType(

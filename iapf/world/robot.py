@@ -138,6 +138,12 @@ class RobotSpec:
     ground_clearance: float = param(
         0.03, "m", "Gap between the chassis bottom and flat ground", gt=0
     )
+    # -- the 2-D LiDAR's mount (iapf.world.lidar): its focal point in the base frame ----------
+    lidar_x: float = param(0.0, "m", "LiDAR focal point ahead of the base frame's origin")
+    lidar_y: float = param(0.0, "m", "LiDAR focal point left of the base frame's origin")
+    lidar_z: float = param(
+        0.15, "m", "LiDAR focal point above the ground (above the chassis and wheels)", gt=0
+    )
 
     @model_serializer(mode="wrap")
     def _omit_default_layout(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:
@@ -237,6 +243,18 @@ class RobotSpec:
                 f"{self.caster_radius:g} m makes the casters reach {caster:.3g} m from the "
                 f"centre, outside footprint_radius = {footprint:g} m (at most "
                 f"{(1 - CASTER_SETBACK) * footprint:.3g} m fits)",
+            )
+        return self
+
+    @model_validator(mode="after")
+    def _lidar_above_the_robot(self) -> RobotSpec:
+        """The laser's mount, judged once the body it sits on is known to be sound."""
+        top = max(self.ground_clearance + self.body_height, 2.0 * self.wheel_radius)
+        if self.lidar_z <= top:
+            raise FieldValueError(
+                "lidar_z",
+                f"{self.lidar_z:g} m is not above the robot's own top ({top:g} m): "
+                "the laser would see its own chassis or wheels",
             )
         return self
 
