@@ -13,6 +13,9 @@
 #        TurtleBot3 appendix "DYNAMIXEL"): gear ratio 258.5:1 (257.4:1 is the
 #        2XL430-W250's), stall torque 1.4 N*m at 11.1 V, no-load speed 57 rev/min at
 #        11.1 V (the Burger's 3-cell LiPo).
+# [URDF] ROBOTIS-GIT/turtlebot3 (Apache-2.0), turtlebot3_description/urdf/
+#        turtlebot3_burger.urdf.xacro: the laser's scan joint at xyz -0.032 0 0.172 from
+#        base_link, base_link 0.010 m above base_footprint.
 # [DERIV] Derived here where the maker publishes nothing; the derivation is on the line.
 # [IAPF] Project choice where the maker publishes nothing.
 name: turtlebot3_burger
