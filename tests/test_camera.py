@@ -106,16 +106,30 @@ def test_frame_shows_the_robot_the_goal_and_a_plain_floor() -> None:
     assert second < 0.25
 
 
+#: The goal 2 m straight ahead with nothing between: in the laser's beams.
+CLEAR = scenario_from_mapping(
+    {
+        "name": "CLEAR",
+        "start": {"x": 0.0, "y": 0.0, "theta": 0.0},
+        "goal": {"x": 2.0, "y": 0.0},
+        "obstacles": [{"centre": [1.0, 1.0], "radius": 0.3}],
+    }
+)
+
+
 def test_the_goal_marker_is_absent_without_the_camera_and_changes_no_trajectory() -> None:
-    states = []
+    states, scans = [], []
     for with_camera in (False, True):
         plant = bullet.BulletPlant(camera=with_camera)
         try:
-            plant.reset(AHEAD)
+            plant.reset(CLEAR)
             if not with_camera:
                 assert np.count_nonzero(_mask(plant.render_frame(160, 120), 1)) == 0
+            scans.append(np.asarray(plant.scan().ranges))
             run = [plant.step(Command(0.5, 0.4), 0.05) for _ in range(60)]
         finally:
             plant.close()
         states.append([(s.x, s.y, s.theta) for s in run])
     assert states[0] == states[1]  # visual shapes only: the same contacts, the same path
+    assert np.array_equal(scans[0], scans[1])  # and the laser does not see the goal post
+    assert np.isfinite(scans[0]).any()  # (it does see the obstacle: the scan is not empty)

@@ -29,6 +29,12 @@ def register(sub: Any) -> None:
         help="output folder (default: run-SCENARIO-PLANNER-PLANT, one folder per job, so a "
         "second run of another scenario does not collide with the first)",
     )
+    p.add_argument(
+        "--sensing",
+        choices=("truth", "lidar"),
+        default=None,
+        help="what the planner sees: the true obstacles, or the laser's (default: the scenario's)",
+    )
     p.add_argument("--gui", action="store_true", help="open PyBullet's window (bullet plant)")
     add_force(p)
     p.add_argument(
@@ -56,6 +62,7 @@ def config_from_args(args: argparse.Namespace) -> RunConfig:
             "planner": args.planner,
             "plant": args.plant,
             "animate": args.animate,
+            "sensing": args.sensing,
         },
     )
     assert isinstance(config, RunConfig)

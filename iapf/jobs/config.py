@@ -86,6 +86,9 @@ class RunConfig(BaseModel):
     planner: str = Field("iapf", description="planner name")
     plant: str = Field("kinematic", description="plant name")
     animate: bool = Field(False, description="also write an animation of the run")
+    sensing: Literal["truth", "lidar"] | None = Field(
+        None, description="what the planner sees, in place of the scenario's sensing"
+    )
 
     @field_validator("planner")
     @classmethod
@@ -224,6 +227,9 @@ class BarnConfig(_PlannersAndPlants):
     plants: tuple[str, ...] = Field(DEFAULT_PLANTS, description="plant names")
     figures: bool = Field(True, description="write the figure")
     animate: int = Field(0, ge=0, le=20, description="animate this many worst worlds")
+    sensing: Literal["truth", "lidar"] = Field(
+        "truth", description="what the planners see: the true cylinders, or the laser's"
+    )
 
 
 JobConfig = RunConfig | EvaluateConfig | BatchConfig | StudyJobConfig | EnvelopeConfig | BarnConfig

@@ -92,14 +92,20 @@ class RobotSpec:
     gear_ratio: float = param(
         30.0, "1", "Gearbox reduction (stall torque and no-load speed are after it)", gt=0
     )
+    rotor_inertia: float = param(
+        3.7e-6,
+        "kg*m^2",
+        "Inertia of each motor's rotor at the motor shaft (the wheel sees gear_ratio^2 times it)",
+        ge=0,
+    )
     torque_time_constant: float = param(
         0.002, "s", "First-order lag of the motor torque (electrical L/R)", gt=0
     )
     driver_kp: float = param(
-        0.2, "N*m*s/rad", "Proportional gain of the driver's wheel-speed PI loop", ge=0
+        0.31, "N*m*s/rad", "Proportional gain of the driver's wheel-speed PI loop", ge=0
     )
     driver_ki: float = param(
-        2.0, "N*m/rad", "Integral gain of the driver's wheel-speed PI loop", ge=0
+        3.1, "N*m/rad", "Integral gain of the driver's wheel-speed PI loop", ge=0
     )
     driver_period: float = param(
         0.001,
@@ -132,6 +138,12 @@ class RobotSpec:
     ground_clearance: float = param(
         0.03, "m", "Gap between the chassis bottom and flat ground", gt=0
     )
+    # -- the 2-D LiDAR's mount (iapf.world.lidar): its focal point in the base frame ----------
+    lidar_x: float = param(0.0, "m", "LiDAR focal point ahead of the base frame's origin")
+    lidar_y: float = param(0.0, "m", "LiDAR focal point left of the base frame's origin")
+    lidar_z: float = param(
+        0.15, "m", "LiDAR focal point above the ground (above the chassis and wheels)", gt=0
+    )
 
     @model_serializer(mode="wrap")
     def _omit_default_layout(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:
@@ -143,6 +155,13 @@ class RobotSpec:
             if name in data and data[name] == default:
                 del data[name]
         return data
+
+    @property
+    def reflected_inertia(self) -> float:
+        """A motor rotor's inertia as its wheel joint sees it, ``gear_ratio^2 ×
+        rotor_inertia`` [kg m^2]; one motor per side (a skid base's rear wheel is
+        geared to the front one, which carries it)."""
+        return self.gear_ratio**2 * self.rotor_inertia
 
     @property
     def footprint(self) -> Footprint:
@@ -224,6 +243,18 @@ class RobotSpec:
                 f"{self.caster_radius:g} m makes the casters reach {caster:.3g} m from the "
                 f"centre, outside footprint_radius = {footprint:g} m (at most "
                 f"{(1 - CASTER_SETBACK) * footprint:.3g} m fits)",
+            )
+        return self
+
+    @model_validator(mode="after")
+    def _lidar_above_the_robot(self) -> RobotSpec:
+        """The laser's mount, judged once the body it sits on is known to be sound."""
+        top = max(self.ground_clearance + self.body_height, 2.0 * self.wheel_radius)
+        if self.lidar_z <= top:
+            raise FieldValueError(
+                "lidar_z",
+                f"{self.lidar_z:g} m is not above the robot's own top ({top:g} m): "
+                "the laser would see its own chassis or wheels",
             )
         return self
 
