@@ -128,7 +128,13 @@ def test_run_writes_a_manifest_and_refuses_another_runs_folder(
     manifest = json.loads((out / "manifest.json").read_text(encoding="utf-8"))
     assert manifest["job"] == {
         "kind": "run",
-        "config": {"scenario": "EN1", "planner": "iapf", "plant": "kinematic", "animate": False},
+        "config": {
+            "scenario": "EN1",
+            "planner": "iapf",
+            "plant": "kinematic",
+            "animate": False,
+            "sensing": None,
+        },
     }
     assert sorted(manifest["files"]) == ["summary.json", "trajectory.csv"]
     assert main(["run", "EN1", "--out", str(out)]) == 0  # the same run again: fine
