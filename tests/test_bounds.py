@@ -118,8 +118,8 @@ def test_robot_parts_must_lie_inside_the_footprint(tmp_path: Path, spec: str, fi
     with pytest.raises(InputFileError) as info:
         load_robot_file(path)
     assert info.value.field == field
-    # the same parts fit a footprint large enough to hold them
-    path.write_text(spec + "footprint_radius: 0.6\n", encoding="utf-8")
+    # the same parts fit a footprint large enough to hold them (with the laser above them)
+    path.write_text(spec + "footprint_radius: 0.6\nlidar_z: 1.2\n", encoding="utf-8")
     assert load_robot_file(path).footprint_radius == 0.6
 
 
