@@ -117,7 +117,10 @@ def test_ctrl_c_in_evaluate_exits_130_without_a_traceback(tmp_path: Path) -> Non
         env=env,
         start_new_session=True,
     )
-    time.sleep(8.0)  # imports done, some runs finished
+    deadline = time.monotonic() + 300.0  # imports done and a run finished, however loaded
+    while not any((out / "trajectories").rglob("*.npz")) and time.monotonic() < deadline:
+        assert child.poll() is None, child.communicate()[1]
+        time.sleep(0.2)
     os.killpg(child.pid, signal.SIGINT)  # what Ctrl-C in a terminal sends: the whole group
     _, stderr = child.communicate(timeout=120)
     assert child.returncode == 130, stderr
