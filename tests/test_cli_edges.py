@@ -118,7 +118,9 @@ def test_ctrl_c_in_evaluate_exits_130_without_a_traceback(tmp_path: Path) -> Non
         start_new_session=True,
     )
     deadline = time.monotonic() + 300.0  # imports done and a run finished, however loaded
-    while not any((out / "trajectories").rglob("*.npz")) and time.monotonic() < deadline:
+    while time.monotonic() < deadline and not (
+        (out / "runs.sqlite").exists() and _finished_runs_kept(out) >= 1
+    ):
         assert child.poll() is None, child.communicate()[1]
         time.sleep(0.2)
     os.killpg(child.pid, signal.SIGINT)  # what Ctrl-C in a terminal sends: the whole group
