@@ -9,7 +9,7 @@
 2. The turn a skid-steer base makes of a commanded turn: the base's mean turn rate
    over the last second of 3 s at (v, ω), against ω, on each engine.
 3. With ``--runs``: whole runs of a planner (default ``iapf-robust``) in the BARN
-   worlds shipped with the tests (``tests/data/barn``), on Bullet and MuJoCo: the
+   worlds shipped with the tests (``sim_assets/barn``), on Bullet and MuJoCo: the
    real-time factor on CPU time, and without the planner's share (timed apart).
 
 Usage::
@@ -144,7 +144,7 @@ class TimedPlanner:
         return self._timed("force", *args)
 
 
-def runs(robot: str, planner: str, folder: str = "tests/data/barn") -> None:
+def runs(robot: str, planner: str, folder: str = "sim_assets/barn") -> None:
     print(f"robot {robot}, {planner}; load average {os.getloadavg()[0]:.1f}")
     for index in world_indices(folder):
         scenario = barn_scenario(folder, index, robot)

@@ -16,7 +16,7 @@ from iapf.sim.registry import make_plant
 from iapf.world.barn import barn_scenario
 from iapf.world.scenario import Scenario, resolve_scenario
 
-BARN = Path(__file__).resolve().parents[1] / "tests" / "data" / "barn"
+BARN = Path(__file__).resolve().parents[1] / "sim_assets" / "barn"
 
 
 def _scene(name: str) -> Scenario:

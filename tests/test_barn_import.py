@@ -26,7 +26,7 @@ from iapf.world.barn import (
     world_indices,
 )
 
-DATA = Path(__file__).parent / "data" / "barn"
+DATA = Path(__file__).parents[1] / "sim_assets" / "barn"
 
 _MINIMAL = """<?xml version='1.0'?>
 <sdf version='1.6'><world name='default'>

@@ -32,7 +32,7 @@ from iapf.jobs.reproduce import default_out
 from iapf.world.barn import barn_scenario
 from iapf.world.scenario import load_scenario
 
-DATA = Path(__file__).parent / "data" / "barn"
+DATA = Path(__file__).parents[1] / "sim_assets" / "barn"
 
 
 def test_world_ranges_and_lists() -> None:

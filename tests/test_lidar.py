@@ -19,7 +19,7 @@ from iapf.world.robot import load_robot_spec
 from iapf.world.scenario import Scenario, load_scenario, scenario_from_mapping
 
 ROOT = Path(__file__).resolve().parents[1]
-BARN = ROOT / "tests" / "data" / "barn"
+BARN = ROOT / "sim_assets" / "barn"
 PLANTS = ("kinematic", "bullet", "mujoco")
 
 

@@ -30,9 +30,5 @@ def scenarios_dir() -> Path:
 
 def barn_sample_dir() -> Path:
     """The folder of the three BARN worlds the project carries (0, 2 and 250, with their
-    path files and MIT licence): ``tests/data/barn`` in a checkout, packaged under
-    ``iapf/_data/barn`` in a wheel."""
-    for candidate in (_PACKAGE.parent / "tests" / "data" / "barn", _PACKAGE / "_data" / "barn"):
-        if candidate.is_dir():
-            return candidate
-    raise FileNotFoundError("the bundled BARN worlds were not found beside or inside the package")
+    path files and MIT licence): ``sim_assets/barn``."""
+    return sim_assets_dir() / "barn"

@@ -175,7 +175,7 @@ def test_the_writer_refuses_names_outside_its_root(tmp_path: Path) -> None:
 
 # -- every other job's writers: evaluate, study, envelope, barn ------------------------------
 
-BARN_DATA = Path(__file__).resolve().parents[1] / "data" / "barn"
+BARN_DATA = Path(__file__).resolve().parents[2] / "sim_assets" / "barn"
 EN1 = Path(__file__).resolve().parents[2] / "scenarios" / "en1.yaml"
 JOBS = {
     "evaluate": [

@@ -665,7 +665,7 @@ def test_the_run_animation_camera_shows_robot_goal_and_a_plain_floor(tmp_path: P
 
 
 def test_barn_export_refuses_a_missing_parent_like_out(tmp_path: Path) -> None:
-    data = ROOT / "tests" / "data" / "barn"
+    data = ROOT / "sim_assets" / "barn"
     deep = tmp_path / "a" / "new" / "dir"
     done = iapf(["barn", str(data), "--worlds", "0", "--export", str(deep)])
     assert done.returncode == 2
