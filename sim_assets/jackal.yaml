@@ -14,7 +14,8 @@
 # [JCTL] github.com/jackal/jackal, jackal_control/config/control.yaml (BSD): wheels
 #        driven as pairs (left: front_left, rear_left; right: front_right,
 #        rear_right), max linear velocity 2.0 m/s, max angular velocity 4.0 rad/s,
-#        max linear acceleration 20.0 m/s^2, max angular acceleration 25.0 rad/s^2.
+#        max linear acceleration 20.0 m/s^2, max angular acceleration 25.0 rad/s^2,
+#        wheel_separation_multiplier 1.5 (the skid base's effective track).
 # [DERIV] Derived here from the figures above where nothing is published (the motor
 #        maker, gear ratio and torque-speed line of Jackal's drive are not published
 #        by Clearpath): the derivation is on the line.
@@ -47,3 +48,4 @@ wheelbase: 0.262                # m        [JDESC]
 footprint_length: 0.508         # m        [JDS]
 footprint_width: 0.430          # m        [JDS]
 ground_clearance: 0.0635        # m        [JDESC] 0.098 - 0.0345 m; [JDS] gives 65 mm
+track_multiplier: 1.5           # 1        [JCTL] wheel_separation_multiplier: the wheels are commanded as if 1.5 x track apart, as scrub slows the turn

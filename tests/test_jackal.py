@@ -3,16 +3,19 @@
 from __future__ import annotations
 
 import dataclasses
+import itertools
+import math
 from typing import Any
 
 import pytest
 import yaml
+from pydantic import TypeAdapter
 
 from iapf.core.control import Command
 from iapf.core.errors import InputFileError
 from iapf.sim.plant import State
 from iapf.sim.registry import make_plant
-from iapf.sim.wheels import skid_slip
+from iapf.sim.wheels import WheelMapper, skid_slip
 from iapf.world.assets import sim_assets_dir
 from iapf.world.robot import RobotSpec, load_robot_file, load_robot_spec
 from iapf.world.scenario import Scenario, scenario_from_mapping
@@ -64,6 +67,7 @@ def _jackal_with(tmp_path: Any, **changes: Any) -> RobotSpec:
         ({"footprint_length": 0.40}, "footprint_length"),  # wheels stick out ahead
         ({"footprint_width": 0.40}, "footprint_width"),  # wheels stick out sideways
         ({"drive": "tracked"}, "drive"),
+        ({"track_multiplier": 0.9}, "track_multiplier"),  # a track narrower than the wheels
     ],
 )
 def test_inconsistent_layouts_are_refused_naming_the_field(
@@ -156,3 +160,49 @@ def test_a_full_rate_turn_is_no_slip_fault(plant_name: str) -> None:
     """At the spec's omega_max the wheels scrub hard, which is no loss of traction."""
     state = _drive(plant_name, _scene([]), Command(0.0, JACKAL.omega_max), 3.0)
     assert state.fault is None
+
+
+def test_the_skid_mapper_commands_the_effective_track_and_reads_it_back() -> None:
+    mapper = WheelMapper(JACKAL)
+    spin = mapper.to_wheels(0.0, 1.0)
+    # jackal_control's wheel_separation_multiplier: 1.5 x the geometric track.
+    assert spin.right == pytest.approx(1.0 * 1.5 * JACKAL.track / 2 / JACKAL.wheel_radius)
+    assert spin.left == pytest.approx(-spin.right)
+    assert mapper.to_body(spin.left, spin.right) == pytest.approx((0.0, 1.0))
+    plain = WheelMapper(dataclasses.replace(JACKAL, track_multiplier=1.0)).to_wheels(0.0, 1.0)
+    assert spin.right == pytest.approx(1.5 * plain.right)
+
+
+def test_a_two_wheel_spec_is_stored_without_the_multiplier() -> None:
+    """Scenario hashes (file names) of the two-wheel robots stay as they were."""
+    spec = load_robot_spec("diffbot")
+    assert spec.track_multiplier == 1.0
+    dump = TypeAdapter(RobotSpec).dump_python
+    assert "track_multiplier" not in dump(spec)
+    assert dump(JACKAL)["track_multiplier"] == 1.5
+
+
+def _spin_rate(plant_name: str, spec: RobotSpec) -> float:
+    """Turn rate [rad/s] over the last second of a 3 s spin commanded at 2 rad/s."""
+    scene = _scene([]).model_copy(update={"robot": spec})
+    plant = make_plant(plant_name)
+    try:
+        state = plant.reset(scene)
+        heading = []
+        for _ in range(300):
+            state = plant.step(Command(0.0, 2.0), 0.01)
+            heading.append(state.theta)
+    finally:
+        plant.close()
+    turned = sum(math.remainder(b - a, math.tau) for a, b in itertools.pairwise(heading[199:]))
+    return turned / 1.0
+
+
+@pytest.mark.parametrize("plant_name", PHYSICS)
+def test_the_effective_track_brings_the_physics_spin_closer_to_the_command(
+    plant_name: str,
+) -> None:
+    geometric = _spin_rate(plant_name, dataclasses.replace(JACKAL, track_multiplier=1.0))
+    effective = _spin_rate(plant_name, JACKAL)
+    assert 0.0 < geometric < effective < 2.0
+    assert effective > 1.3 * geometric

@@ -1,7 +1,9 @@
 """The wheel-speed mapper: unicycle (v, ω) to and from wheel speeds (pure math).
 
 For a differential drive with wheel radius ``r`` and track ``b`` (distance between
-the wheels' contact points), the unicycle of Eq. 10 maps to wheel angular speeds
+the wheels' contact points; a skid base's effective track, ``track_multiplier × track``,
+as its maker's controller uses, since its scrubbing wheels turn it slower than the
+geometric track predicts), the unicycle of Eq. 10 maps to wheel angular speeds
 
     ω_L = (v − ω b / 2) / r,        ω_R = (v + ω b / 2) / r,
 
@@ -43,7 +45,8 @@ class WheelMapper:
     Parameters
     ----------
     spec
-        Supplies ``wheel_radius`` [m], ``track`` [m] and ``max_wheel_speed`` [rad/s].
+        Supplies ``wheel_radius`` [m], ``track`` [m], ``track_multiplier`` [1] and
+        ``max_wheel_speed`` [rad/s].
     """
 
     __slots__ = ("half_track", "max_speed", "radius", "track")
@@ -51,7 +54,7 @@ class WheelMapper:
     def __init__(self, spec: RobotSpec) -> None:
         # Plain floats: the closed loop calls this once per control step.
         self.radius = float(spec.wheel_radius)
-        self.track = float(spec.track)
+        self.track = float(spec.track) * float(spec.track_multiplier)
         self.half_track = 0.5 * self.track
         self.max_speed = float(spec.max_wheel_speed)
 

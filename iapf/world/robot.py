@@ -40,6 +40,7 @@ LAYOUT_DEFAULTS: Final = MappingProxyType(
         "footprint_length": 0.0,
         "footprint_width": 0.0,
         "ground_clearance": 0.03,
+        "track_multiplier": 1.0,
     }
 )
 
@@ -131,6 +132,15 @@ class RobotSpec:
     )
     ground_clearance: float = param(
         0.03, "m", "Gap between the chassis bottom and flat ground", gt=0
+    )
+    track_multiplier: float = param(
+        1.0,
+        "1",
+        "Effective track over the geometric one in the wheel mapper: a skid base scrubs"
+        " when it turns, so its controller commands the wheels as if they were this much"
+        " farther apart (1: a drive whose wheels do not scrub)",
+        ge=1.0,
+        le=3.0,
     )
 
     @model_serializer(mode="wrap")
