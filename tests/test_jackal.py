@@ -206,3 +206,15 @@ def test_the_effective_track_brings_the_physics_spin_closer_to_the_command(
     effective = _spin_rate(plant_name, JACKAL)
     assert 0.0 < geometric < effective < 2.0
     assert effective > 1.3 * geometric
+
+
+@pytest.mark.parametrize("plant_name", ["kinematic", *PHYSICS])
+def test_a_cylinder_beside_the_tyre_but_off_the_box_is_no_contact(plant_name: str) -> None:
+    """2 cm off the box's long side, level with the front wheel: no plant may report a
+    contact (MuJoCo's wheel sphere, 0.078 m wider than the tyre, once did). The same
+    cylinder 2 cm ahead of the box, on the wheel's line, is hit driving at it."""
+    x, y = JACKAL.wheelbase / 2, JACKAL.track / 2
+    beside = [{"centre": [x, 0.5 * JACKAL.footprint_width + 0.075 + 0.02], "radius": 0.075}]
+    assert not _drive(plant_name, _scene(beside), Command(0.0, 0.0), 0.5).contact
+    ahead = [{"centre": [0.5 * JACKAL.footprint_length + 0.075 + 0.02, y], "radius": 0.075}]
+    assert _drive(plant_name, _scene(ahead), Command(0.3, 0.0), 1.5).contact

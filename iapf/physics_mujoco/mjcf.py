@@ -14,7 +14,9 @@ zero friction use ``condim="1"`` (frictionless normal contact); wheels and caste
 carry the spec's rolling friction (``condim="6"``, torsional friction zero).
 
 Contact filtering (``contype``/``conaffinity``): the robot touches the ground and the
-obstacles; obstacles never touch the ground (a moving one is placed by the plant).
+obstacles; obstacles never touch the ground (a moving one is placed by the plant). A
+skid base's wheel spheres touch the ground only: its box chassis, which holds the
+tyres, is what meets an obstacle.
 Moving obstacles are bodies on two slide joints whose position and velocity the
 plant sets every physics step, so a contact sees their real velocity.
 """
@@ -142,7 +144,12 @@ def _skid_body(spec: RobotSpec, scenario: Scenario) -> str:
         f' diaginertia="{_v(*chassis_inertia(spec))}"/>',
         f'      <geom name="chassis" {chassis} pos="{_v(0.0, 0.0, zb)}" {contact}'
         ' friction="0.5 0 0" mass="0"/>',
-        *_wheels(spec, contact, wheel_mu),
+        # The wheel spheres stand in for the tyres on the ground only: sideways a sphere
+        # of the wheel radius reaches ``radius - width / 2`` past the tyre (0.078 m on
+        # the Jackal), out of the footprint box, and would touch cylinders the robot
+        # clears. The tyres lie inside the box (RobotSpec checks it), which meets the
+        # obstacles instead.
+        *_wheels(spec, f'contype="{_GROUND}" conaffinity="{_GROUND}"', wheel_mu),
         "    </body>",
     ]
     return "\n".join(lines)
