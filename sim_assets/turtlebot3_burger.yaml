@@ -13,6 +13,9 @@
 #        TurtleBot3 appendix "DYNAMIXEL"): gear ratio 258.5:1 (257.4:1 is the
 #        2XL430-W250's), stall torque 1.4 N*m at 11.1 V, no-load speed 57 rev/min at
 #        11.1 V (the Burger's 3-cell LiPo).
+# [URDF] ROBOTIS-GIT/turtlebot3 (Apache-2.0), turtlebot3_description/urdf/
+#        turtlebot3_burger.urdf.xacro: the laser's scan joint at xyz -0.032 0 0.172 from
+#        base_link, base_link 0.010 m above base_footprint.
 # [DERIV] Derived here where the maker publishes nothing; the derivation is on the line.
 # [IAPF] Project choice where the maker publishes nothing.
 name: turtlebot3_burger
@@ -44,3 +47,9 @@ wheelbase: 0.0                  # m        [IAPF] one axle
 footprint_length: 0.0           # m        [IAPF] none: the footprint is the circle
 footprint_width: 0.0            # m        [IAPF] none: the footprint is the circle
 ground_clearance: 0.03          # m        [IAPF] chassis bottom above the ground, as before the field existed
+# The LDS laser: ROBOTIS-GIT/turtlebot3, turtlebot3_description/urdf/turtlebot3_burger.urdf
+# (Apache-2.0): scan_joint at xyz -0.032 0 0.172 from base_link, base_joint 0.010 above
+# base_footprint (the ground); the wheel axle lies on base_link's x = 0.
+lidar_x: -0.032                 # m        [URDF]
+lidar_y: 0.0                    # m        [URDF]
+lidar_z: 0.182                  # m        [URDF] 0.010 + 0.172
