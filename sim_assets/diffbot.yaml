@@ -13,6 +13,7 @@ name: diffbot
 wheel_radius: 0.05              # m        [IAPF]
 wheel_width: 0.03               # m        [IAPF]
 track: 0.30                     # m        [IAPF] distance between the wheel contact points
+track_multiplier: 1.0           # 1        [IAPF] two wheels on one axle and casters: nothing scrubs, the wheels turn the base as the unicycle model says
 footprint_radius: 0.20          # m        [IAPF] radius of the circle bounding the robot seen from above
 body_height: 0.08               # m        [IAPF]
 body_mass: 4.0                  # kg       [IAPF] chassis, battery and payload

@@ -22,6 +22,7 @@ name: turtlebot3_burger
 wheel_radius: 0.033             # m        [SDF]
 wheel_width: 0.018              # m        [SDF]
 track: 0.160                    # m        [SDF] wheel separation 2 * 0.08
+track_multiplier: 1.0           # 1        [IAPF] two wheels on one axle and a ball caster: nothing scrubs, the wheels turn the base as the unicycle model says
 footprint_radius: 0.125         # m        [SDF] bounds the base box: its far corners are sqrt(0.102^2 + 0.070^2) = 0.124 m from the axle centre
 body_height: 0.15               # m        [TB3] 192 mm overall, less wheels and lidar
 body_mass: 0.843                # kg       [TB3] 1 kg total less two 0.0285 kg wheels and the model's two 0.05 kg casters (iapf.world.body.CASTER_MASS)
