@@ -80,7 +80,7 @@ def barn_over_en3(plant: str, planner: str = PLANNER, robot: str = ROBOT) -> flo
 
 
 def barn_real_time_factor(plant: str, world: int = 0, planner: str = PLANNER) -> float:
-    """The bench keys ``barn_<plant>_real_time_factor`` (issue floor: Bullet >= 10,
+    """The bench keys ``barn_<plant>_real_time_factor`` (targets: Bullet >= 10,
     MuJoCo >= 30)."""
     return measure_barn_run(plant, world, planner).real_time_factor
 
