@@ -28,6 +28,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def _out(tmp_path: Path, name: str) -> Path:
     base = Path(os.environ["IAPF_ARTIFACTS"]) if os.environ.get("IAPF_ARTIFACTS") else tmp_path
+    base.mkdir(parents=True, exist_ok=True)  # --out creates only its leaf
     out = base / name
     shutil.rmtree(out, ignore_errors=True)
     return out
