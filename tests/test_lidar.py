@@ -125,3 +125,56 @@ def test_noise_is_seeded_and_of_the_stated_size() -> None:
     hit = np.isfinite(truth.ranges) & np.isfinite(first.ranges)
     err = first.ranges[hit] - truth.ranges[hit]
     assert 0.5 * base.lidar.noise < float(np.std(err)) < 1.5 * base.lidar.noise
+
+
+@given(radius=st.floats(0.01, 5.0))
+def test_every_prism_face_lies_within_the_tolerance_of_its_circle(radius: float) -> None:
+    from iapf.physics.lidar import FACET_TOLERANCE, prisms
+    from iapf.world.scenario import Obstacle
+
+    vertices, triangles = prisms([Obstacle(centre=(1.0, -2.0), radius=radius)], 0.5)
+    ring = vertices[0::2, :2] - np.array([1.0, -2.0])
+    assert np.allclose(np.hypot(*ring.T), radius)  # vertices on the circle
+    middle = 0.5 * (ring + np.roll(ring, -1, axis=0))  # nearest point of each face
+    inside = radius - np.hypot(*middle.T)
+    assert inside.max() <= FACET_TOLERANCE + 1e-12
+    assert triangles.max() == len(vertices) - 1
+
+
+def test_the_bullet_laser_follows_a_moving_obstacle() -> None:
+    """EN5 with its obstacle crossing at 0.3 m/s: after 3 s the Bullet scan agrees with
+    the analytic cast of the obstacle where Bullet has it, not where it started."""
+    import pybullet as p
+
+    from iapf.sim.plant import Command
+
+    data = load_scenario(ROOT / "scenarios" / "en5.yaml").model_dump(mode="json")
+    data["obstacles"][0]["velocity"] = [0.0, 0.3]
+    data["sensing"] = "lidar"
+    scenario = scenario_from_mapping(data)
+    plant = make_plant("bullet")
+    try:
+        plant.reset(scenario)
+        plant.scan()  # the laser's world is built at the first scan
+        for _ in range(300):
+            plant.step(Command(0.0, 0.0), scenario.simulation.dt)
+        scan = plant.scan()  # type: ignore[attr-defined]
+        world = plant.world  # type: ignore[attr-defined]
+        centres = np.array([o.centre for o in scenario.obstacles])
+        moved = centres.copy()
+        for body, k in world.moving:
+            moved[k] = p.getBasePositionAndOrientation(body, physicsClientId=world.client)[0][:2]
+    finally:
+        plant.close()
+    assert np.abs(moved - centres).max() > 0.5  # the obstacles did move
+    radii = np.array([o.radius for o in scenario.obstacles])
+    x, y, yaw = scan.origin
+    reach = scenario.lidar.range_max
+
+    def analytic(where: np.ndarray) -> Scan:
+        hits = first_hits((x, y), scan.angles + yaw, where, radii, reach)
+        return Scan(scan.angles, hits, scan.stamp, scan.origin)
+
+    noise = 3 * scenario.lidar.noise
+    assert compare_scans(analytic(moved), scan, noise).agrees(0.99)
+    assert not compare_scans(analytic(centres), scan, noise).agrees(0.99)

@@ -34,7 +34,7 @@ from iapf.core.closing import Closing
 from iapf.core.control import Command
 from iapf.core.errors import IapfError
 from iapf.physics.camera import CameraView, chase_view, dress_world, render_frame
-from iapf.physics.lidar import bullet_scan
+from iapf.physics.lidar import BulletLaser
 from iapf.physics.readback import Readback
 from iapf.physics.urdf import committed_urdf_path, render_urdf
 from iapf.physics.world import IDENTITY, World, build_world, closest_clearance, configure
@@ -125,6 +125,7 @@ class BulletPlant(FaultSafeStep, Closing):
         self._physics_steps = 0
         self._targets = (0.0, 0.0)
         self._lidar: LidarModel | None = None
+        self._laser: BulletLaser | None = None
 
     # -- the plant contract -------------------------------------------------------
 
@@ -170,18 +171,28 @@ class BulletPlant(FaultSafeStep, Closing):
             pose = (state.x, state.y, state.theta)
             state = state._replace(sensed=self._sensor.reset(pose, self._readback.wheel_angles))
         self._lidar = LidarModel(scenario.lidar, scenario.robot)
+        self._close_laser()
         self._state = state
         return self._state
 
     def scan(self) -> Scan:
-        """The laser's scan now (:func:`iapf.physics.lidar.bullet_scan`)."""
-        if self._lidar is None:
+        """The laser's scan now (:class:`iapf.physics.lidar.BulletLaser`, built at the
+        run's first scan)."""
+        if self._lidar is None or self._scenario is None:
             raise RuntimeError("scan() before reset()")
+        if self._laser is None:
+            self._laser = BulletLaser(self.world, self._scenario, self._lidar)
         s = self._state
-        return bullet_scan(self.world.client, self._lidar, (s.x, s.y, s.theta), s.t)
+        return self._laser.scan((s.x, s.y, s.theta), s.t)
+
+    def _close_laser(self) -> None:
+        if self._laser is not None:
+            self._laser.close()
+        self._laser = None
 
     def close(self) -> None:
         """Disconnect the physics client and remove any rendered URDF."""
+        self._close_laser()
         if self._client is not None:
             p.disconnect(physicsClientId=self._client)
         self._client = None

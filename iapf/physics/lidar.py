@@ -1,32 +1,144 @@
-"""The laser in Bullet: one ``rayTestBatch`` per scan, in the plane of the focal point."""
+"""The laser in Bullet: one ``rayTestBatch`` per scan, in a client of what the laser can hit.
+
+Why not cast in the physics client itself: Bullet tests a ray against a cylinder by an
+iterative GJK convex cast, about 20 µs for each cylinder the ray crosses, and it tests
+every cylinder whose bounds the whole ray crosses, not only the first one hit. Through
+BARN's 209 cylinders a 1,081-beam scan cost 40-120 ms there. Against a triangle mesh
+Bullet intersects each ray with the triangles analytically, through the mesh's bounding
+volume tree: the same scan costs 2-3 ms (measured in docs/sensing.md).
+
+So :class:`BulletLaser` keeps a second DIRECT client, the laser's world, built once per
+run from the physics client's world:
+
+- each static cylinder as an upright prism in one triangle mesh, its vertices on the
+  circle and enough faces (per radius) that none lies more than
+  :data:`FACET_TOLERANCE` inside it (a beam meeting the surface head-on reads at most
+  that much longer; one grazing the edge may miss it, as grazing beams already differ
+  between the engines);
+- each moving cylinder as a cylinder body, put before every scan where the physics
+  client has it now (few, so Bullet's cylinder test costs little);
+- no ground and no robot: the beams are level above the ground, and the mount is
+  checked to lie above the robot's own chassis and wheels (``RobotSpec``).
+"""
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 import pybullet as p
 from numpy.typing import NDArray
 
+from iapf.physics.world import World
 from iapf.world.lidar import LidarModel, Scan
+from iapf.world.scenario import Obstacle, Scenario
+
+#: Farthest a prism's face lies inside its cylinder's circle [m] (0.1 mm, against the
+#: laser's 20 mm noise).
+FACET_TOLERANCE = 1e-4
 
 
-def bullet_scan(
-    client: int, lidar: LidarModel, pose: tuple[float, float, float], stamp: float
-) -> Scan:
-    """What ``lidar`` reports with the robot's base at ``pose`` (x [m], y [m], θ [rad]).
+class BulletLaser:
+    """The laser's world for one run (module docstring) and its scans.
 
-    The beams leave the focal point ``lidar.height`` above the ground, level; the first
-    body each one meets ends it (the hit fraction times ``range_max``).
+    Parameters
+    ----------
+    world
+        The physics client's world (its moving bodies are followed).
+    scenario
+        The run's scenario: the obstacles and their height.
+    lidar
+        The robot's laser.
     """
-    origin = lidar.origin(*pose)
-    reach = lidar.params.range_max
-    dirs = lidar.directions(origin[2])
-    start = np.array([origin[0], origin[1], lidar.height])
-    ends = np.empty((dirs.shape[0], 3))
-    ends[:, :2] = start[:2] + reach * dirs
-    ends[:, 2] = lidar.height
-    starts = np.broadcast_to(start, ends.shape)
-    results = p.rayTestBatch(starts.tolist(), ends.tolist(), physicsClientId=client)
-    return lidar.finish(_distances(results, reach), stamp, origin)
+
+    def __init__(self, world: World, scenario: Scenario, lidar: LidarModel) -> None:
+        self.lidar = lidar
+        self._physics = world.client
+        self.client = int(p.connect(p.DIRECT))
+        height = scenario.physics.obstacle_height
+        moving = {k for _, k in world.moving}
+        still = [o for k, o in enumerate(scenario.obstacles) if k not in moving]
+        if still:
+            vertices, indices = prisms(still, height)
+            shape = p.createCollisionShape(
+                p.GEOM_MESH,
+                vertices=vertices.tolist(),
+                indices=indices.ravel().tolist(),
+                flags=p.GEOM_FORCE_CONCAVE_TRIMESH,
+                physicsClientId=self.client,
+            )
+            p.createMultiBody(0.0, shape, physicsClientId=self.client)
+        self._follow: list[tuple[int, int]] = []
+        for body, k in world.moving:
+            o = scenario.obstacles[k]
+            shape = p.createCollisionShape(
+                p.GEOM_CYLINDER, radius=o.radius, height=height, physicsClientId=self.client
+            )
+            mirror = int(p.createMultiBody(0.0, shape, physicsClientId=self.client))
+            self._follow.append((body, mirror))
+
+    def scan(self, pose: tuple[float, float, float], stamp: float) -> Scan:
+        """What the laser reports with the robot's base at ``pose`` (x [m], y [m], θ [rad]).
+
+        The beams leave the focal point ``lidar.height`` above the ground, level; the
+        first surface each one meets ends it (the hit fraction times ``range_max``).
+        """
+        for body, mirror in self._follow:
+            where, turn = p.getBasePositionAndOrientation(body, physicsClientId=self._physics)
+            p.resetBasePositionAndOrientation(mirror, where, turn, physicsClientId=self.client)
+        lidar = self.lidar
+        origin = lidar.origin(*pose)
+        reach = lidar.params.range_max
+        dirs = lidar.directions(origin[2])
+        start = np.array([origin[0], origin[1], lidar.height])
+        ends = np.empty((dirs.shape[0], 3))
+        ends[:, :2] = start[:2] + reach * dirs
+        ends[:, 2] = lidar.height
+        starts = np.broadcast_to(start, ends.shape)
+        results = p.rayTestBatch(starts.tolist(), ends.tolist(), physicsClientId=self.client)
+        return lidar.finish(_distances(results, reach), stamp, origin)
+
+    def close(self) -> None:
+        """Disconnect the laser's client."""
+        if self.client >= 0:
+            p.disconnect(physicsClientId=self.client)
+        self.client = -1
+
+
+def facets(radius: float, tolerance: float = FACET_TOLERANCE) -> int:
+    """Faces of the prism standing for a cylinder of ``radius`` [m]: the fewest (at least
+    16) for which the prism's faces lie within ``tolerance`` [m] inside the circle."""
+    if tolerance >= radius:
+        return 16
+    return max(16, math.ceil(math.pi / math.acos(1.0 - tolerance / radius)))
+
+
+def prisms(
+    obstacles: list[Obstacle], height: float
+) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+    """Vertices (V, 3) [m] and triangles (T, 3) of the upright prisms, from the ground to
+    ``height`` [m], standing for the cylinders (their side faces only: the beams are level)."""
+    verts: list[NDArray[np.float64]] = []
+    tris: list[NDArray[np.int64]] = []
+    base = 0
+    for o in obstacles:
+        n = facets(o.radius)
+        a = 2.0 * math.pi * np.arange(n) / n
+        ring = np.stack(
+            [o.centre[0] + o.radius * np.cos(a), o.centre[1] + o.radius * np.sin(a)], -1
+        )
+        v = np.empty((2 * n, 3))
+        v[0::2, :2] = ring
+        v[1::2, :2] = ring
+        v[0::2, 2] = 0.0
+        v[1::2, 2] = height
+        k = np.arange(n)
+        lo, hi = base + 2 * k, base + 2 * ((k + 1) % n)
+        tris.append(np.stack([lo, hi, lo + 1], -1))
+        tris.append(np.stack([hi, hi + 1, lo + 1], -1))
+        verts.append(v)
+        base += 2 * n
+    return np.concatenate(verts), np.concatenate(tris).astype(np.int64)
 
 
 def _distances(results: list[tuple[object, ...]], reach: float) -> NDArray[np.float64]:

@@ -71,36 +71,65 @@ class PerceptionParams:
 
 def clusters(scan: Scan, gap: float) -> list[NDArray[np.float64]]:
     """The scan's returns as world points [m], split into clusters (step 1)."""
-    hit = np.isfinite(scan.ranges)
-    if not hit.any():
-        return []
+    pts, starts, ends = _clustered(scan, gap)
+    return [pts[s:e] for s, e in zip(starts.tolist(), ends.tolist(), strict=True)]
+
+
+def _clustered(
+    scan: Scan, gap: float
+) -> tuple[NDArray[np.float64], NDArray[np.intp], NDArray[np.intp]]:
+    """The returns as world points (M, 2) [m] in beam order, and where each cluster
+    starts and ends in them (a break wherever a beam between two returns missed, or
+    two adjacent returns lie more than ``gap`` apart)."""
+    beam = np.flatnonzero(np.isfinite(scan.ranges))
     x, y, yaw = scan.origin
-    a = scan.angles + yaw
-    r = np.where(hit, scan.ranges, 0.0)
+    a = scan.angles[beam] + yaw
+    r = scan.ranges[beam]
     pts = np.stack([x + r * np.cos(a), y + r * np.sin(a)], axis=-1)
-    # A break before beam i when i or i-1 missed, or the two returns are far apart.
-    step = np.linalg.norm(np.diff(pts, axis=0), axis=1)
-    breaks = (~hit[1:]) | (~hit[:-1]) | (step > gap)
-    starts = np.flatnonzero(np.concatenate([[True], breaks]))
-    ends = np.concatenate([starts[1:], [len(pts)]])
-    return [pts[s:e] for s, e in zip(starts, ends, strict=True) if hit[s]]
+    step = np.hypot(*np.diff(pts, axis=0).T)
+    breaks = (np.diff(beam) > 1) | (step > gap)
+    starts = np.flatnonzero(np.concatenate([[len(beam) > 0], breaks]))
+    ends = np.concatenate([starts[1:], [len(beam)]]).astype(np.intp)
+    return pts, starts, ends
 
 
-def _fit(points: NDArray[np.float64]) -> tuple[float, float, float, float] | None:
-    """Kåsa's algebraic circle fit: (cx, cy, r, RMS residual), None when degenerate."""
-    if len(points) < 5:
-        return None
-    x, y = points[:, 0], points[:, 1]
-    a = np.stack([x, y, np.ones_like(x)], axis=-1)
-    b = x * x + y * y
-    sol, *_ = np.linalg.lstsq(a, b, rcond=None)
-    cx, cy = 0.5 * sol[0], 0.5 * sol[1]
-    r2 = sol[2] + cx * cx + cy * cy
-    if not r2 > 0.0:
-        return None
-    r = math.sqrt(r2)
-    resid = float(np.sqrt(np.mean((np.hypot(x - cx, y - cy) - r) ** 2)))
-    return float(cx), float(cy), r, resid
+def _fits(
+    pts: NDArray[np.float64], starts: NDArray[np.intp], ends: NDArray[np.intp]
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
+    """Kåsa's algebraic circle fit of each cluster ``pts[starts[k]:ends[k]]`` (at least
+    three returns), all at once: centres (K, 2) [m], radii and RMS residuals (K, 2) [m],
+    and whether the fit is a circle (not degenerate).
+
+    Least squares of ``x² + y² = a x + b y + c`` about each cluster's mean (for the
+    conditioning), through its 3 x 3 normal equations.
+    """
+    sizes = ends - starts
+    index = np.concatenate([np.arange(s, e) for s, e in zip(starts, ends, strict=True)])
+    first = np.cumsum(sizes) - sizes
+    group = pts[index]
+    mean = np.add.reduceat(group, first, axis=0) / sizes[:, None]
+    u, v = (group - np.repeat(mean, sizes, axis=0)).T
+    w = u * u + v * v
+    one = np.ones_like(u)
+    cols = (u, v, one)
+    gram = np.empty((len(sizes), 3, 3))
+    rhs = np.empty((len(sizes), 3))
+    for i in range(3):
+        rhs[:, i] = np.add.reduceat(cols[i] * w, first)
+        for j in range(i, 3):
+            gram[:, i, j] = gram[:, j, i] = np.add.reduceat(cols[i] * cols[j], first)
+    good = np.abs(np.linalg.det(gram)) > 1e-18
+    sol = np.zeros_like(rhs)
+    if good.any():
+        sol[good] = np.linalg.solve(gram[good], rhs[good][..., None])[..., 0]
+    cu, cv = 0.5 * sol[:, 0], 0.5 * sol[:, 1]
+    r2 = sol[:, 2] + cu * cu + cv * cv
+    good &= r2 > 0.0
+    r = np.sqrt(np.where(good, r2, 0.0))
+    off = np.hypot(u - np.repeat(cu, sizes), v - np.repeat(cv, sizes)) - np.repeat(r, sizes)
+    resid = np.sqrt(np.add.reduceat(off * off, first) / sizes)
+    centre = mean + np.stack([cu, cv], axis=-1)
+    return centre, np.stack([r, resid], axis=-1), good
 
 
 def circles(
@@ -112,61 +141,75 @@ def circles(
     shorter arc pins no radius down); the covering pieces of all other clusters are
     made at once, vectorised.
     """
+    pts, starts, ends = _clustered(scan, params.gap)
     cs: list[tuple[float, float]] = []
     rs: list[float] = []
     sensor = np.asarray(scan.origin[:2])
-    rest: list[NDArray[np.float64]] = []
-    for pts in clusters(scan, params.gap):
-        if len(pts) >= 5 and np.linalg.norm(pts[-1] - pts[0]) >= params.fit_min_radius:
-            fit = _fit(pts)
-            if fit is not None and _trusted(fit, pts, sensor, params):
-                cs.append((fit[0], fit[1]))
-                rs.append(fit[2])
-                continue
-        rest.append(pts)
-    if rest:
-        pc, pr = _pieces(rest, params)
+    last = np.maximum(ends - 1, starts)
+    span = np.hypot(*(pts[last] - pts[starts]).T) if len(starts) else np.zeros(0)
+    fitted = np.zeros(len(starts), dtype=bool)
+    tried = np.flatnonzero((ends - starts >= 5) & (span >= params.fit_min_radius))
+    if len(tried):
+        centre, size, good = _fits(pts, starts[tried], ends[tried])
+        for n, k in enumerate(tried.tolist()):
+            if good[n] and _trusted(centre[n], size[n], pts[starts[k] : ends[k]], sensor, params):
+                cs.append((float(centre[n, 0]), float(centre[n, 1])))
+                rs.append(float(size[n, 0]))
+                fitted[k] = True
+    rest = ~fitted
+    if rest.any():
+        pc, pr = _pieces(pts, starts[rest], ends[rest], params)
         cs.extend(map(tuple, pc.tolist()))
         rs.extend(pr.tolist())
     return np.asarray(cs, dtype=float).reshape(-1, 2), np.asarray(rs, dtype=float)
 
 
 def _pieces(
-    groups: list[NDArray[np.float64]], params: PerceptionParams
+    pts: NDArray[np.float64],
+    starts: NDArray[np.intp],
+    ends: NDArray[np.intp],
+    params: PerceptionParams,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Each cluster cut into runs of at most ``2 piece_radius`` along it; each run's mean
-    and the distance to its farthest return plus ``margin``."""
-    labels = []
-    offset = 0
-    for pts in groups:
-        along = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
-        piece = np.floor(along / (2.0 * params.piece_radius)).astype(int)
-        labels.append(piece + offset)
-        offset += int(piece[-1]) + 1
-    pts = np.concatenate(groups)
-    _, label = np.unique(np.concatenate(labels), return_inverse=True)
+    """Each cluster ``pts[starts[k]:ends[k]]`` cut into runs of at most ``2 piece_radius``
+    along it; each run's mean and the distance to its farthest return plus ``margin``
+    (in cluster order, then along each cluster)."""
+    sizes = ends - starts
+    cluster = np.repeat(np.arange(len(starts)), sizes)
+    index = np.concatenate([np.arange(s, e) for s, e in zip(starts, ends, strict=True)])
+    group = pts[index]
+    step = np.concatenate([[0.0], np.hypot(*np.diff(group, axis=0).T)])
+    first = np.cumsum(sizes) - sizes
+    step[first] = 0.0  # each cluster's distance along starts at its first return
+    along = np.cumsum(step)
+    along -= np.repeat(along[first], sizes)
+    piece = np.floor(along / (2.0 * params.piece_radius)).astype(np.int64)
+    key = cluster.astype(np.int64) * (int(piece.max()) + 1) + piece
+    _, label = np.unique(key, return_inverse=True)
     count = np.bincount(label).astype(float)
     centre = np.stack(
-        [np.bincount(label, pts[:, 0]) / count, np.bincount(label, pts[:, 1]) / count], axis=-1
+        [np.bincount(label, group[:, 0]) / count, np.bincount(label, group[:, 1]) / count],
+        axis=-1,
     )
     reach = np.zeros(len(count))
-    np.maximum.at(reach, label, np.linalg.norm(pts - centre[label], axis=1))
+    np.maximum.at(reach, label, np.hypot(*(group - centre[label]).T))
     return centre, reach + params.margin
 
 
 def _trusted(
-    fit: tuple[float, float, float, float],
+    centre: NDArray[np.float64],
+    size: NDArray[np.float64],
     pts: NDArray[np.float64],
     sensor: NDArray[np.float64],
     params: PerceptionParams,
 ) -> bool:
-    """Whether a circle fit stands for the cluster: radius and residual in bounds, and
-    its centre beyond the returns as seen from the sensor (a convex side was seen)."""
-    cx, cy, r, resid = fit
+    """Whether a circle fit (``centre``; ``size``: radius, RMS residual) stands for the
+    cluster: radius and residual in bounds, and its centre beyond the returns as seen
+    from the sensor (a convex side was seen)."""
+    r, resid = float(size[0]), float(size[1])
     if not (params.fit_min_radius <= r <= params.fit_max_radius and resid <= params.fit_residual):
         return False
     seen = float(np.linalg.norm(pts.mean(axis=0) - sensor))
-    return math.hypot(cx - sensor[0], cy - sensor[1]) > seen
+    return float(np.linalg.norm(centre - sensor)) > seen
 
 
 @dataclass
@@ -194,11 +237,13 @@ class Tracker:
         matched_det: set[int] = set()
         if self.tracks and len(radii):
             old = np.asarray([tr.centre for tr in self.tracks])
-            dist = np.linalg.norm(old[:, None, :] - centres[None, :, :], axis=-1)
-            for flat in np.argsort(dist, axis=None):
-                i, j = divmod(int(flat), len(radii))
-                if dist[i, j] > p.gate:
-                    break
+            dist = np.hypot(
+                old[:, None, 0] - centres[None, :, 0], old[:, None, 1] - centres[None, :, 1]
+            )
+            # Closest pairs first, among those within the gate (greedy).
+            ii, jj = np.nonzero(dist <= p.gate)
+            order = np.argsort(dist[ii, jj], kind="stable")
+            for i, j in zip(ii[order].tolist(), jj[order].tolist(), strict=True):
                 if i in matched_track or j in matched_det:
                     continue
                 matched_track.add(i)
