@@ -250,3 +250,23 @@ def test_progress_stays_in_its_window_and_is_the_nearest_point_there(
     for t in np.linspace(low, high, 200):
         qx, qy = route.at(float(t))
         assert best <= math.hypot(qx - x, qy - y) + 1e-6
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    count=st.integers(0, 300),
+    sizes=st.lists(st.floats(0.01, 1.0), min_size=1, max_size=10),
+    seed=st.integers(0, 1000),
+)
+def test_surface_clearance_is_the_nearest_surface_of_any_disc(
+    count: int, sizes: list[float], seed: int
+) -> None:
+    """The k-d tree search (many discs of few sizes) gives what the brute force gives."""
+    rng = np.random.default_rng(seed)
+    centres = rng.uniform(-5, 5, (count, 2))
+    radii = rng.choice(np.asarray(sizes), count) if count else np.zeros(0)
+    points = rng.uniform(-6, 6, (500, 2))
+    brute = np.full(len(points), np.inf)
+    for (cx, cy), r in zip(centres, radii, strict=True):
+        brute = np.minimum(brute, np.hypot(points[:, 0] - cx, points[:, 1] - cy) - r)
+    assert np.array_equal(surface_clearance(points, centres, radii), brute)

@@ -39,6 +39,7 @@ from numpy.typing import NDArray
 from pydantic.dataclasses import dataclass as pdataclass
 from scipy.sparse import coo_matrix  # type: ignore[import-untyped]
 from scipy.sparse.csgraph import dijkstra  # type: ignore[import-untyped]
+from scipy.spatial import cKDTree  # type: ignore[import-untyped]
 
 from iapf.core.params import STRICT, param
 
@@ -105,11 +106,31 @@ class ClearanceMap:
 
 def surface_clearance(points: FloatArray, centres: FloatArray, radii: FloatArray) -> FloatArray:
     """Distance from each point (P, 2) to the nearest disc surface [m] (inf with no disc);
-    negative inside a disc."""
+    negative inside a disc.
+
+    Discs of one radius are searched together through a k-d tree (the nearest centre
+    is the nearest surface among them), so a map of many equal cells costs
+    O(P log K), not O(P K).
+    """
     best = np.full(len(points), np.inf)
-    for (cx, cy), r in zip(centres, radii, strict=True):
-        best = np.minimum(best, np.hypot(points[:, 0] - cx, points[:, 1] - cy) - r)
+    if len(radii) == 0 or len(points) == 0:
+        return best
+    sizes, which = np.unique(radii, return_inverse=True)
+    if len(sizes) > _TREE_RADII or len(radii) < _TREE_DISCS:
+        for (cx, cy), r in zip(centres, radii, strict=True):
+            best = np.minimum(best, np.hypot(points[:, 0] - cx, points[:, 1] - cy) - r)
+        return best
+    for k, r in enumerate(sizes.tolist()):
+        group = centres[which == k]
+        _, nearest = cKDTree(group).query(points)
+        c = group[nearest]  # the distance as the loop takes it, to the same rounding
+        best = np.minimum(best, np.hypot(points[:, 0] - c[:, 0], points[:, 1] - c[:, 1]) - r)
     return best
+
+
+#: :func:`surface_clearance` searches a k-d tree per radius from this many discs on,
+#: when they come in at most :data:`_TREE_RADII` sizes (a map's cells: one size).
+_TREE_DISCS, _TREE_RADII = 64, 8
 
 
 def clearance_map(

@@ -240,8 +240,17 @@ class Tracker:
             dist = np.hypot(
                 old[:, None, 0] - centres[None, :, 0], old[:, None, 1] - centres[None, :, 1]
             )
-            # Closest pairs first, among those within the gate (greedy).
+            # Greedy, closest pairs first, among those within the gate. A pair each of
+            # whose ends is the other's nearest comes before any rival of either, so
+            # those pairs are taken at once; the loop sees only the rest.
             ii, jj = np.nonzero(dist <= p.gate)
+            near_det, near_track = dist.argmin(axis=1), dist.argmin(axis=0)
+            mutual = (near_det[ii] == jj) & (near_track[jj] == ii)
+            for i, j in zip(ii[mutual].tolist(), jj[mutual].tolist(), strict=True):
+                matched_track.add(i)
+                matched_det.add(j)
+                self._move(self.tracks[i], centres[j], float(radii[j]), t)
+            ii, jj = ii[~mutual], jj[~mutual]
             order = np.argsort(dist[ii, jj], kind="stable")
             for i, j in zip(ii[order].tolist(), jj[order].tolist(), strict=True):
                 if i in matched_track or j in matched_det:
