@@ -105,3 +105,39 @@ def test_bad_input_exits_2_and_keeps_the_store(
     with RunStore(out) as store:
         assert store.count() == 2
         assert {r["status"] for r in store.rows()} == {"done"}
+
+
+def test_sensing_truth_and_lidar_run_side_by_side(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    folder = tmp_path / "scenes"
+    folder.mkdir()
+    shutil.copy(scenarios_dir() / "en3.yaml", folder / "en3.yaml")
+    out = tmp_path / "out"
+    argv = ["batch", "--scenarios", str(folder), *FAST, "--planners", "iapf-robust",
+            "--sensing", "truth,lidar", "--out", str(out)]  # fmt: skip
+    assert main(argv) == 0
+    text = capsys.readouterr().out
+    assert "iapf-robust (lidar)" in text
+    with (out / "summary.csv").open() as fh:
+        summary = list(csv.DictReader(fh))
+    assert [(s["planner"], s["sensing"]) for s in summary] == [
+        ("iapf-robust", "lidar"),
+        ("iapf-robust", "truth"),
+    ]
+    with (out / "runs.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == 2
+    scans = sorted(r.get("lidar_scans", "") for r in rows)
+    assert scans[0] == ""  # only the lidar run scanned
+    assert float(scans[1]) > 10
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["job"]["config"]["sensing"] == ["truth", "lidar"]
+
+
+def test_an_unknown_sensing_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    argv = ["batch", "--random", "1", *FAST, "--sensing", "truth,sonar", "--out", str(tmp_path)]
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    assert exc.value.code == 2
+    assert "sonar" in capsys.readouterr().err

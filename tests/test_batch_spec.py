@@ -125,3 +125,15 @@ def test_sweep_values_are_plain_decimals(text: str) -> None:
     with pytest.raises(SweepError, match="is not a number"):
         parse_axis(text)
     assert parse_axis("xi=1,2.5,-3e-2,.5").values == (1.0, 2.5, -0.03, 0.5)
+
+
+def test_with_sensing_runs_each_run_under_each_sensing(en3: Scenario) -> None:
+    from iapf.batch.spec import sensing_of, with_sensing
+
+    specs = [RunSpec(en3, "iapf", "kinematic"), RunSpec(en3, "tapf", "kinematic")]
+    assert [s.run_hash for s in with_sensing(specs, ("truth",))] == [s.run_hash for s in specs]
+    both = with_sensing(specs, ("truth", "lidar"))
+    assert [s.scenario.sensing for s in both] == ["truth", "truth", "lidar", "lidar"]
+    assert len({s.run_hash for s in both}) == 4  # a lidar run is another computation
+    rows = [{"spec": s.canonical} for s in both]
+    assert [sensing_of(r) for r in rows] == ["truth", "truth", "lidar", "lidar"]

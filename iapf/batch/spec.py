@@ -9,7 +9,9 @@ it, which is what makes a batch resumable and every run present at most once.
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass
+import json
+from collections.abc import Mapping
+from dataclasses import dataclass, replace
 from functools import cached_property
 from typing import Any, Final
 
@@ -107,6 +109,31 @@ class RunSpec:
         """Short human-readable name: ``scenario/planner/plant[/name=value...]``."""
         extra = "".join(f"/{name}={value:g}" for name, value in self.overrides)
         return f"{self.scenario.name}/{self.planner}/{self.plant}{extra}"
+
+
+#: What a planner can be shown of the obstacles (a scenario's ``sensing:``).
+SENSINGS: Final = ("truth", "lidar")
+
+
+def with_sensing(specs: list[RunSpec], sensings: tuple[str, ...]) -> list[RunSpec]:
+    """Each run of ``specs`` under each of ``sensings`` (its scenario's ``sensing`` set),
+    sensing by sensing; ``("truth",)`` leaves a truth scenario, so its hash, as it was."""
+    return [
+        spec
+        if spec.scenario.sensing == sensing
+        else replace(spec, scenario=spec.scenario.model_copy(update={"sensing": sensing}))
+        for sensing in sensings
+        for spec in specs
+    ]
+
+
+def sensing_of(row: Mapping[str, Any]) -> str:
+    """The sensing of a stored run (a store row: its spec's scenario; ``truth`` for a
+    row without a spec)."""
+    spec = row.get("spec")
+    if not spec:
+        return "truth"
+    return str(json.loads(spec)["scenario"].get("sensing", "truth"))
 
 
 def unique_specs(specs: list[RunSpec]) -> list[RunSpec]:

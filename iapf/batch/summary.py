@@ -29,6 +29,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from iapf.analysis.deviation import discrete_frechet, time_aligned_rms
+from iapf.batch.spec import sensing_of
 from iapf.batch.store import RunStore
 from iapf.core.outfile import open_output
 from iapf.sim.record import cell_text
@@ -166,6 +167,7 @@ class GroupSummary:
     agreeing: int = 0
     ties: int = 0
     disagreeing: int = 0
+    sensing: str = "truth"
 
 
 def _stats(values: Sequence[float]) -> tuple[float, float]:
@@ -237,12 +239,13 @@ def group_by(
 def summarize(
     rows: Sequence[dict[str, Any]], verdicts: Mapping[str, str] | None = None
 ) -> list[GroupSummary]:
-    """One :class:`GroupSummary` per planner × plant present in ``rows``; ``verdicts``
-    (the ``agreement`` label by run hash) fills in the verdict counts."""
-    groups = group_by(rows, lambda r: (r["planner"], r["plant"]))
+    """One :class:`GroupSummary` per planner × plant × sensing present in ``rows`` (a
+    planner's truth and lidar rows side by side); ``verdicts`` (the ``agreement``
+    label by run hash) fills in the verdict counts."""
+    groups = group_by(rows, lambda r: (r["planner"], r["plant"], sensing_of(r)))
     out = []
-    for key, group in groups.items():
-        summary = summarize_group(group, *key)
+    for (planner, plant, sensing), group in groups.items():
+        summary = replace(summarize_group(group, planner, plant), sensing=sensing)
         if verdicts:
             labels = [verdicts[r["run_hash"]] for r in group if r["run_hash"] in verdicts]
             summary = replace(

@@ -27,6 +27,19 @@ def name_list(allowed: Sequence[str]) -> Callable[[str], tuple[str, ...]]:
     return parse
 
 
+def add_sensing(parser: Any) -> None:
+    """``--sensing truth|lidar|truth,lidar``: what the planners see (both: side by side)."""
+    from iapf.batch.spec import SENSINGS
+
+    parser.add_argument(
+        "--sensing",
+        type=name_list(SENSINGS),
+        default=("truth",),
+        help="what the planners see: truth, lidar, or truth,lidar to run both side by side "
+        "(default truth)",
+    )
+
+
 def add_force(parser: Any) -> None:
     """Add the ``--force`` flag of the jobs that write an output folder to ``parser``
     (an :class:`argparse.ArgumentParser` or one of its argument groups)."""

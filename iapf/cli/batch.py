@@ -18,7 +18,7 @@ from typing import Any
 
 from iapf.batch import BatchError, GroupSummary, make_factory
 from iapf.batch.options import DEFAULT_RUN_TIMEOUT, scene_config
-from iapf.cli._common import add_force, interrupted
+from iapf.cli._common import add_force, add_sensing, interrupted
 from iapf.cli._progress import with_progress
 from iapf.jobs.batch import batch, batch_plan
 from iapf.jobs.config import BatchConfig, JobConfigError, make_config
@@ -148,6 +148,7 @@ def register(sub: Any) -> None:
         help="wall-clock limit of one run [s]; a run past it is recorded as failed and the "
         f"batch goes on (default {DEFAULT_RUN_TIMEOUT:g})",
     )
+    add_sensing(runs)
     runs.add_argument("--retry-failed", action="store_true", help="rerun runs stored as failed")
     out = p.add_argument_group("output")
     out.add_argument(
@@ -196,6 +197,7 @@ def config_from_args(args: argparse.Namespace) -> BatchConfig:
         "planners": list(args.planners),
         "plants": list(args.plants),
         "figures": not args.no_figures,
+        "sensing": list(args.sensing),
     }
     try:
         config = make_config("batch", data)
@@ -213,14 +215,15 @@ def _fmt(value: float, digits: int = 2) -> str:
 
 def _table(summaries: tuple[GroupSummary, ...]) -> str:
     head = (
-        f"{'planner':<13}{'plant':<10}{'runs':>6}{'fail':>6}  {'success [95% CI]':<22}"
+        f"{'planner':<19}{'plant':<10}{'runs':>6}{'fail':>6}  {'success [95% CI]':<22}"
         f"{'collide':>8}{'D_trav m':>14}{'D_min m':>14}{'Frechet med m':>15}"
     )
     lines = [head, "-" * len(head)]
     for s in summaries:
         ci = f"{_fmt(s.success_rate)} [{_fmt(s.success_ci95_low)}, {_fmt(s.success_ci95_high)}]"
+        name = s.planner if s.sensing == "truth" else f"{s.planner} ({s.sensing})"
         lines.append(
-            f"{s.planner:<13}{s.plant:<10}{s.runs:>6}{s.failed:>6}  {ci:<22}"
+            f"{name:<19}{s.plant:<10}{s.runs:>6}{s.failed:>6}  {ci:<22}"
             f"{_fmt(s.collision_rate):>8}"
             f"{_fmt(s.d_trav_mean_m) + ' ± ' + _fmt(s.d_trav_std_m):>14}"
             f"{_fmt(s.d_min_mean_m) + ' ± ' + _fmt(s.d_min_std_m):>14}"

@@ -38,6 +38,12 @@ def register(sub: Any) -> None:
     )
     p.add_argument("--planners", type=_names, default=list(PLANNERS), help="any of iapf, tapf")
     p.add_argument("--axes", type=_names, default=list(AXES), help=f"any of {', '.join(AXES)}")
+    p.add_argument(
+        "--sensing",
+        choices=("truth", "lidar"),
+        default="truth",
+        help="what the planners see: the true obstacles, or the laser's (default truth)",
+    )
     p.add_argument("--workers", type=int, default=None, help="processes (0: in this one)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     add_force(p)
@@ -56,6 +62,7 @@ def config_from_args(args: argparse.Namespace) -> EnvelopeConfig:
         "envs": [_scene(e) for e in args.envs],
         "planners": list(args.planners),
         "axes": list(args.axes),
+        "sensing": args.sensing,
     }
     config = make_config("envelope", data)
     assert isinstance(config, EnvelopeConfig)

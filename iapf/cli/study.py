@@ -16,7 +16,7 @@ from typing import Any
 
 from iapf.batch import make_factory
 from iapf.batch.study import StudyConfig
-from iapf.cli._common import add_force, interrupted, name_list
+from iapf.cli._common import add_force, add_sensing, interrupted, name_list
 from iapf.cli._progress import with_progress
 from iapf.jobs.config import StudyJobConfig, make_config
 from iapf.jobs.study import study
@@ -56,6 +56,7 @@ def register(sub: Any) -> None:
         default=("kinematic", "bullet"),
         help="comma-separated (default: kinematic,bullet)",
     )
+    add_sensing(p)
     p.add_argument("--workers", type=int, default=None, help="processes (0: in this process)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     add_force(p)
@@ -70,6 +71,7 @@ def config_from_args(args: argparse.Namespace) -> StudyJobConfig:
         "max_obstacles": args.max_obstacles,
         "planners": list(args.planners),
         "plants": list(args.plants),
+        "sensing": list(args.sensing),
     }
     config = make_config("study", data)
     assert isinstance(config, StudyJobConfig)

@@ -15,6 +15,7 @@ from iapf.batch.executors import ExecutorFactory
 from iapf.batch.export import Exported, export_batch
 from iapf.batch.runner import BatchReport, OnRecord, run_batch
 from iapf.batch.sources import BatchPlan, build_specs, check_plants
+from iapf.batch.spec import with_sensing
 from iapf.batch.store import RunStore
 from iapf.batch.summary import IDEAL_PLANT
 from iapf.batch.sweep import parse_axis
@@ -71,7 +72,7 @@ def batch(
     """
     check_out(out)
     plan = batch_plan(config)
-    specs = build_specs(plan)
+    specs = with_sensing(build_specs(plan), config.sensing)
     job = job_record(config)
     prepare_out(out, job, force=force, store_file=is_store_file, store_marker=STORE_MARKER)
     with RunStore(out) as store:
@@ -96,6 +97,7 @@ def batch(
         parameters={
             "planners": list(plan.planners),
             "plants": list(plan.plants),
+            "sensing": list(config.sensing),
             "sweep": {a.name: list(a.values) for a in plan.sweep},
             "random": plan.random,
             "scene": asdict(plan.scene),

@@ -17,6 +17,7 @@ from typing import Any, Final, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from iapf.batch.scenes import SceneConfig
+from iapf.batch.spec import SENSINGS
 from iapf.batch.study import StudyConfig
 from iapf.core.errors import IapfError
 from iapf.jobs.envelope_grid import AXES, ENVS, PLANNERS
@@ -49,6 +50,13 @@ def _known(
         raise ValueError(f"unknown {what} {unknown[0]!r}; choose from {', '.join(allowed)}")
     if at_least_one and not names:
         raise ValueError(f"give at least one {what}")
+    return names
+
+
+def _sensings(value: tuple[str, ...]) -> tuple[str, ...]:
+    names = _known(value, SENSINGS, "sensing")
+    if len(set(names)) != len(names):
+        raise ValueError(f"sensing {names!r} names one twice")
     return names
 
 
@@ -149,6 +157,14 @@ class BatchConfig(_PlannersAndPlants):
     planners: tuple[str, ...] = Field(("tapf", "iapf"), description="planner names")
     plants: tuple[str, ...] = Field(("kinematic", "bullet"), description="plant names")
     figures: bool = Field(True, description="write the figures")
+    sensing: tuple[str, ...] = Field(
+        ("truth",), description="what the planners see (truth, lidar, or both: side by side)"
+    )
+
+    @field_validator("sensing")
+    @classmethod
+    def _sensing(cls, value: tuple[str, ...]) -> tuple[str, ...]:
+        return _sensings(value)
 
 
 class StudyJobConfig(_PlannersAndPlants):
@@ -177,6 +193,14 @@ class StudyJobConfig(_PlannersAndPlants):
     )
     planners: tuple[str, ...] = Field(default_factory=planner_names, description="planner names")
     plants: tuple[str, ...] = Field(("kinematic", "bullet"), description="plant names")
+    sensing: tuple[str, ...] = Field(
+        ("truth",), description="what the planners see (truth, lidar, or both: side by side)"
+    )
+
+    @field_validator("sensing")
+    @classmethod
+    def _sensing(cls, value: tuple[str, ...]) -> tuple[str, ...]:
+        return _sensings(value)
 
 
 class EnvelopeConfig(BaseModel):
@@ -191,6 +215,9 @@ class EnvelopeConfig(BaseModel):
     envs: tuple[str, ...] = Field(ENVS, description="bundled scene names or scenario files")
     planners: tuple[str, ...] = Field(PLANNERS, description="planner names")
     axes: tuple[str, ...] = Field(tuple(AXES), description="axes swept; empty: the default only")
+    sensing: Literal["truth", "lidar"] = Field(
+        "truth", description="what the planners see: the true obstacles, or the laser's"
+    )
 
     @field_validator("envs")
     @classmethod

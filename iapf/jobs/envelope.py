@@ -35,6 +35,7 @@ from iapf.analysis.agreement import (
 from iapf.batch import RunSpec, RunStore, make_factory, run_batch
 from iapf.batch.executors import ExecutorFactory
 from iapf.batch.runner import BatchReport, OnRecord
+from iapf.batch.spec import with_sensing
 from iapf.batch.verdicts import TwinJudge
 from iapf.core.outfile import open_output, output_dir, write_output
 from iapf.jobs.config import EnvelopeConfig, job_record, make_config
@@ -251,6 +252,7 @@ def _parameters(config: EnvelopeConfig, runs: int) -> dict[str, object]:
         "pairs": [list(pair) for pair in PAIRS],
         "settings": {axis: list(AXES[axis]) for axis in config.axes},
         "frechet_tolerance_m": FRECHET_TOLERANCE_M,
+        "sensing": config.sensing,
         "runs": runs,
     }
 
@@ -273,6 +275,8 @@ def envelope(
     """
     check_out(out)
     specs = envelope_specs(config.envs, config.planners, config.axes)
+    sensed = with_sensing(list(specs.values()), (config.sensing,))
+    specs = dict(zip(specs, sensed, strict=True))
     job = job_record(config)
     prepare_out(
         out,

@@ -17,7 +17,7 @@ from iapf.batch.executors import ExecutorFactory
 from iapf.batch.export import Exported, export_batch
 from iapf.batch.runner import BatchReport, OnRecord, run_batch
 from iapf.batch.sources import check_plants
-from iapf.batch.spec import RunSpec
+from iapf.batch.spec import RunSpec, with_sensing
 from iapf.batch.store import RunStore
 from iapf.batch.study import (
     StudyConfig,
@@ -90,6 +90,7 @@ def _parameters(
         "study": asdict(settings),
         "planners": list(config.planners),
         "plants": list(config.plants),
+        "sensing": list(config.sensing),
         "runs": len(specs),
     }
 
@@ -114,7 +115,9 @@ def study(
     check_plants(config.plants)
     settings = study_settings(config)
     scenes = study_scenes(settings)
-    specs = study_specs(scenes, config.planners, config.plants, settings.seed)
+    specs = with_sensing(
+        study_specs(scenes, config.planners, config.plants, settings.seed), config.sensing
+    )
     shortest = {
         sc.name: shortest_path_length(sc, settings.scene_config(len(sc.obstacles))) for sc in scenes
     }
