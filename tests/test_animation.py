@@ -182,3 +182,28 @@ def test_run_command_animates_a_bullet_run_over_its_twin(
         assert gif.size == (640, 480)
         assert 2 <= gif.n_frames <= AnimationSettings().max_frames
     assert (out / "trajectory.csv").is_file()
+
+
+def _cyan(image: NDArray[np.uint8]) -> NDArray[np.bool_]:
+    """Pixels in the laser's colour (tab:cyan, 23 190 207), nothing else of the figure's."""
+    rgb = image.astype(int)
+    return (rgb[..., 2] > rgb[..., 0] + 80) & (rgb[..., 1] > rgb[..., 0] + 80)
+
+
+def test_a_lidar_run_draws_its_scan_and_a_truth_run_does_not(scene: Scenario) -> None:
+    lidar = scene.model_copy(update={"sensing": "lidar"})
+    seen = simulate(lidar, "iapf", KinematicPlant())
+    truth = simulate(scene, "iapf", KinematicPlant())
+    assert seen.scans is not None
+    assert truth.scans is None
+    t = float(seen.trajectory.t[len(seen.trajectory.t) // 3])
+    drawing = _Scene(lidar, [seen], None, SMALL)
+    image = drawing.draw(t)
+    k = seen.scans.index_at(t)
+    assert k is not None
+    x, y = (float(v) for v in seen.scans.points[k][0])
+    row, col = _pixel(drawing.map, image.shape[0], x, y)
+    assert _cyan(image[row - 2 : row + 3, col - 2 : col + 3]).any(), "no return drawn there"
+    assert seen.scans.views[k].size > 0  # and a perceived obstacle drawn as well
+    plain = _Scene(scene, [truth], None, SMALL).draw(t)
+    assert not _cyan(plain).any()

@@ -33,11 +33,12 @@ from pydantic.dataclasses import dataclass as pdataclass
 from iapf.analysis.deviation import time_aligned_deviation
 from iapf.core.outfile import replacing
 from iapf.core.params import STRICT, param
-from iapf.core.planning import ForcePlanner
+from iapf.core.planning import ForcePlanner, ObstacleView
 from iapf.report.figures_style import plain, plant_style
 from iapf.report.recorder import CameraFrames
 from iapf.report.video import write_gif as write_gif
 from iapf.report.video import write_mp4
+from iapf.sim.laser_sight import ScanLog
 from iapf.sim.loop import RunResult, Trajectory
 from iapf.sim.registry import make_planner
 from iapf.world.motion import ObstacleMotion
@@ -49,6 +50,7 @@ logger = logging.getLogger(__name__)
 #: show where they coincide.
 _WIDTH = {"kinematic": 3.5}
 _OBSTACLE = "0.35"
+_SCAN = "tab:cyan"
 
 
 @pdataclass(frozen=True, config=STRICT)
@@ -142,9 +144,14 @@ def _update_robot(art: _Robot, scenario: Scenario, t: float, arrow_m: float) -> 
     if art.planner is None:
         art.force.set_positions((x, y), (x, y))
         return
-    fx, fy = art.planner.force(
-        x, y, (scenario.goal.x, scenario.goal.y), scenario.motion.view(float(tr.t[i]))
-    )
+    # Under sensing: lidar the planner saw what perception showed it, not the truth.
+    log = art.run.scans
+    k = None if log is None else log.index_at(float(tr.t[i]))
+    if log is not None:
+        view = log.views[k] if k is not None else ObstacleView((), (), ())
+    else:
+        view = scenario.motion.view(float(tr.t[i]))
+    fx, fy = art.planner.force(x, y, (scenario.goal.x, scenario.goal.y), view)
     norm = math.hypot(fx, fy)
     # Direction only: |F| spans orders of magnitude near obstacles, a length would hide it.
     ux, uy = (fx / norm, fy / norm) if norm > 0 and math.isfinite(norm) else (0.0, 0.0)
@@ -192,6 +199,16 @@ class _Scene:
         self.arrow_m = max(0.5, 0.06 * max(x1 - x0, y1 - y0))
         self.robots = [_robot(self.map, scenario, r, radius) for r in runs]
         self.map.plot([], [], "-", color="tab:red", label="force direction")
+        self.log = next((r.scans for r in reversed(runs) if r.scans is not None), None)
+        self.returns: Line2D | None = None
+        self.perceived: Line2D | None = None
+        if self.log is not None:  # the laser's returns and what perception made of them
+            (self.returns,) = self.map.plot(
+                [], [], ".", color=_SCAN, ms=1.5, ls="none", label="laser returns"
+            )
+            (self.perceived,) = self.map.plot(
+                [], [], "-", color=_SCAN, lw=0.8, label="obstacles perceived"
+            )
         self.map.legend(loc="upper left", fontsize=7)
         first = runs[0]
         self.map.set_title(plain(f"{first.scenario} / {first.planner}"))
@@ -227,9 +244,29 @@ class _Scene:
         ax.set_xlim(0.0, max(float(r.trajectory.t[-1]) for r in runs))
         self.cursor = ax.axvline(0.0, color="k", lw=0.8)
 
+    def _scan(self, log: ScanLog, t: float) -> None:
+        """The latest logged scan at ``t``: its returns, and the perceived circles."""
+        assert self.returns is not None
+        assert self.perceived is not None
+        k = log.index_at(t)
+        if k is None:
+            self.returns.set_data([], [])
+            self.perceived.set_data([], [])
+            return
+        pts = log.points[k]
+        self.returns.set_data(pts[:, 0], pts[:, 1])
+        view = log.views[k]
+        ring = np.linspace(0.0, 2.0 * math.pi, 25)
+        xs, ys = [], []
+        for (cx, cy), r in zip(view.centres, view.radii, strict=True):
+            xs += [*(cx + r * np.cos(ring)), math.nan]
+            ys += [*(cy + r * np.sin(ring)), math.nan]
+        self.perceived.set_data(xs, ys)
+
     def _moving(self) -> list[Artist]:
         """The artists redrawn every frame."""
         moving: list[Artist] = [*self.obstacles, self.clock]
+        moving += [a for a in (self.returns, self.perceived) if a is not None]
         for art in self.robots:
             moving += [art.trail, art.body, art.heading, art.force]
         moving += [a for a in (self.cursor, self.image, self.shot) if a is not None]
@@ -243,6 +280,8 @@ class _Scene:
         for art in self.robots:
             _update_robot(art, self.scenario, t, self.arrow_m)
         self.clock.set_text(f"t = {t:5.1f} s")
+        if self.log is not None:
+            self._scan(self.log, t)
         if self.cursor is not None:
             self.cursor.set_xdata([t, t])
         if self.image is not None and self.shot is not None and self.frames is not None:

@@ -16,8 +16,10 @@ made so far (:class:`ScanMap`, an occupancy grid), and built again every
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import NDArray
 from pydantic.dataclasses import dataclass as pydantic_dataclass
 
 from iapf.core.params import STRICT, param
@@ -56,17 +58,18 @@ class ScanMap:
         pts = scan.points()
         if not len(pts):
             return 0
-        cells, counts = np.unique(
-            np.floor(pts / self.params.cell).astype(int), axis=0, return_counts=True
-        )
+        ij = np.floor(pts / self.params.cell).astype(np.int64)
+        # One integer per cell (row-major over a 2^31-wide band) for a 1-D unique.
+        keys, counts = np.unique((ij[:, 0] << 32) + ij[:, 1], return_counts=True)
         new = 0
         need = self.params.hits
-        for (i, j), n in zip(cells.tolist(), counts.tolist(), strict=True):
-            key = (i, j)
-            total = self._counts.get(key, 0) + n
-            self._counts[key] = total
-            if total >= need and key not in self.occupied:
-                self.occupied.add(key)
+        tally, occupied = self._counts, self.occupied
+        for key, n in zip(keys.tolist(), counts.tolist(), strict=True):
+            cell = (key >> 32, ((key + (1 << 31)) & 0xFFFFFFFF) - (1 << 31))
+            total = tally.get(cell, 0) + n
+            tally[cell] = total
+            if total >= need and cell not in occupied:
+                occupied.add(cell)
                 new += 1
         return new
 
@@ -78,6 +81,35 @@ class ScanMap:
             Obstacle.model_construct(centre=((i + 0.5) * c, (j + 0.5) * c), radius=radius)
             for i, j in sorted(self.occupied)
         )
+
+
+#: The scan log keeps one scan in this many seconds [s] (animations draw 10 frames a
+#: second: :class:`iapf.report.animation.AnimationSettings`).
+LOG_PERIOD = 0.1
+
+
+@dataclass(frozen=True, eq=False)  # arrays: identity equality
+class ScanLog:
+    """Scans of one run as drawn beside it: one in every :data:`LOG_PERIOD` seconds.
+
+    Attributes
+    ----------
+    t
+        Stamps of the logged scans [s], shape (S,), increasing.
+    points
+        Each logged scan's returns in the world [m], (M_i, 2) each.
+    views
+        What perception showed the planner after each logged scan.
+    """
+
+    t: NDArray[np.float64]
+    points: tuple[NDArray[np.float32], ...]
+    views: tuple[ObstacleView, ...]
+
+    def index_at(self, t: float) -> int | None:
+        """The last logged scan at or before ``t`` [s] (None before the first)."""
+        k = int(np.searchsorted(self.t, t + 1e-9, side="right")) - 1
+        return k if k >= 0 else None
 
 
 class LaserSight:
@@ -106,6 +138,7 @@ class LaserSight:
         self._replan_at = 0.0
         self._grown = False
         self._view = ObstacleView((), (), ())
+        self._log: list[tuple[float, NDArray[np.float32], ObstacleView]] = []
 
     def attach(self, plant: ScanningPlant) -> None:
         """Scan with ``plant`` (after its reset)."""
@@ -119,6 +152,8 @@ class LaserSight:
             self.latest = scan
             self.scans += 1
             self._view = self.tracker.update(scan)
+            if not self._log or scan.stamp - self._log[-1][0] >= LOG_PERIOD - 1e-9:
+                self._log.append((scan.stamp, scan.points().astype(np.float32), self._view))
             self._grown |= self.map.add(scan) > 0
             while self._next <= t + 1e-9:
                 self._next += self.period
@@ -135,6 +170,14 @@ class LaserSight:
             "lidar_obstacles_shown": float(self._view.size),
             "lidar_map_cells": float(len(self.map.occupied)),
         }
+
+    def log(self) -> ScanLog:
+        """The logged scans so far (:class:`ScanLog`)."""
+        return ScanLog(
+            np.asarray([t for t, _, _ in self._log], dtype=float),
+            tuple(pts for _, pts, _ in self._log),
+            tuple(v for _, _, v in self._log),
+        )
 
     def _build(self) -> Planner:
         assert self.name is not None

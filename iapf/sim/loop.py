@@ -14,7 +14,7 @@ from iapf.core.control import Command, ControllerParams, polar_law
 from iapf.core.errors import IapfError
 from iapf.core.numerics import SCALAR
 from iapf.core.planning import CommandPlanner, ForcePlanner, Planner, Pose
-from iapf.sim.laser_sight import LaserSight
+from iapf.sim.laser_sight import LaserSight, ScanLog
 from iapf.sim.metrics import Metrics, compute_metrics
 from iapf.sim.plant import Plant
 from iapf.sim.registry import make_planner
@@ -76,6 +76,8 @@ class RunResult:
     metrics: Metrics
     wall_time_s: float
     extras: dict[str, float] = field(default_factory=dict)
+    #: Under ``sensing: lidar``, the scans and what perception showed (for drawing).
+    scans: ScanLog | None = None
 
     @property
     def success(self) -> bool:
@@ -183,7 +185,16 @@ def simulate(scenario: Scenario, planner: Planner | str, plant: Plant) -> RunRes
     wall = time.perf_counter() - started
     extras = _plant_extras(plant) | ({} if sight is None else sight.extras())
     return RunResult(
-        scenario.name, planner.name, plant.name, reason, message, traj, metrics, wall, extras
+        scenario.name,
+        planner.name,
+        plant.name,
+        reason,
+        message,
+        traj,
+        metrics,
+        wall,
+        extras,
+        None if sight is None else sight.log(),
     )
 
 
