@@ -218,3 +218,23 @@ def test_a_cylinder_beside_the_tyre_but_off_the_box_is_no_contact(plant_name: st
     assert not _drive(plant_name, _scene(beside), Command(0.0, 0.0), 0.5).contact
     ahead = [{"centre": [0.5 * JACKAL.footprint_length + 0.075 + 0.02, y], "radius": 0.075}]
     assert _drive(plant_name, _scene(ahead), Command(0.3, 0.0), 1.5).contact
+
+
+@pytest.mark.parametrize("plant_name", ["kinematic", *PHYSICS])
+@pytest.mark.parametrize(("off", "touches"), [(0.003, False), (-0.005, True)])
+def test_driving_past_a_cylinder_only_the_box_touches(
+    plant_name: str, off: float, touches: bool
+) -> None:
+    """Driving straight past a cylinder whose surface is ``off`` beyond the box's long
+    side: 3 mm off, no plant reports a contact, though the front and rear wheels' collision
+    spheres sweep 0.07 m into it (Bullet's default filter rule once let them meet it);
+    5 mm inside the side, the box's front corner meets it."""
+    y = 0.5 * JACKAL.footprint_width + 0.075 + off
+    state = _drive(
+        plant_name, _scene([{"centre": [1.0, y], "radius": 0.075}]), Command(0.5, 0.0), 3.0
+    )
+    assert state.contact is touches
+    if touches:  # the front corner reaches the cylinder's near side, x = 1.0 - ~0.06 m
+        assert 0.6 < state.x < 0.8
+    else:
+        assert state.x > 1.3  # driven right past it

@@ -52,6 +52,15 @@ CYLINDERS_PER_BODY = 16
 #: the ground alone (its collision sphere reaches past the tyre's sides; see
 #: :data:`iapf.physics.urdf.WHEEL_COLLISION`).
 GROUND_GROUP, WHEEL_GROUP = 4, 8
+#: PyBullet's ``collisionFilterMode`` 0 (``B3_FILTER_GROUPAMASKB_AND_GROUPBMASKA``): two
+#: bodies collide only when each one's group is in the other's mask, the rule PyBullet's
+#: quickstart guide states for ``setCollisionFilterGroupMask``. PyBullet's default is
+#: mode 1, "either way" (bullet3 issue 4148, measured with this package's PyBullet):
+#: under it a wheel whose mask is the ground alone still meets every obstacle, whose
+#: own mask takes every group. The Jackal's wheel spheres reach 0.07 m past the sides
+#: of its box footprint: in BARN they touched cylinders the box cleared by 0.04-0.07 m
+#: and ended runs as collisions that no real tyre makes (docs/barn.md, "Bullet's collisions").
+COLLISION_FILTER_AND = 0
 #: Obstacle colour in the GUI (RGBA).
 _OBSTACLE_RGBA = (0.8, 0.3, 0.2, 1.0)
 
@@ -111,11 +120,13 @@ def configure(client: int, scenario: Scenario, physics_dt: float, per_call: int 
     p.setGravity(0.0, 0.0, -scenario.physics.gravity, physicsClientId=client)
     # numSubSteps=0 when per_call is 1: one stepSimulation is exactly one physics_dt.
     # Deterministic overlapping pairs make the broadphase order, hence the trajectory,
-    # repeatable.
+    # repeatable. The collision filter's rule is set to "both ways" (see
+    # :data:`COLLISION_FILTER_AND`): PyBullet's default is the other.
     p.setPhysicsEngineParameter(
         fixedTimeStep=physics_dt * per_call,
         numSubSteps=per_call if per_call > 1 else 0,
         deterministicOverlappingPairs=1,
+        collisionFilterMode=COLLISION_FILTER_AND,
         physicsClientId=client,
     )
 
