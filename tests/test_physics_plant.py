@@ -194,3 +194,31 @@ def test_contacts_queried_near_obstacles_match_the_full_query(obstacle: dict[str
     assert any(full for _, full in seen), "the robot never touched the obstacle"
     assert all(not full for _, full in seen[:20]), "contact from the start: nothing tested"
     assert [near for near, _ in seen] == [full for _, full in seen]
+
+
+@pytest.mark.parametrize("count", [3, 40])  # bodies of their own, and static fields of 16
+def test_obstacles_meet_the_robot_only_not_the_ground(count: int) -> None:
+    """Every cylinder stands on the ground; a pair of the two is work for Bullet's
+    narrowphase each step and nothing else (two immovable bodies). The obstacles' filter
+    leaves them no contact with the ground, while the chassis still meets them."""
+    pb = pytest.importorskip("pybullet")
+    row = [
+        {"centre": [1.5 + 0.2 * (k % 20), 1.0 + 0.2 * (k // 20)], "radius": 0.075}
+        for k in range(count)
+    ]
+    ahead = scene(obstacles=[{"centre": [0.6, 0.0], "radius": 0.1}, *row])
+    plant = BulletPlant()
+    try:
+        plant.reset(ahead)
+        state = None
+        for _ in range(300):
+            state = plant.step(Command(0.3, 0.0), ahead.simulation.dt)
+            if state.contact:
+                break
+        world = plant.world
+        assert state is not None
+        assert state.contact  # the chassis met the first cylinder
+        for body in dict.fromkeys(world.obstacles):
+            assert pb.getContactPoints(body, world.ground, physicsClientId=world.client) == ()
+    finally:
+        plant.close()

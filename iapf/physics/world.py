@@ -52,6 +52,15 @@ CYLINDERS_PER_BODY = 16
 #: the ground alone (its collision sphere reaches past the tyre's sides; see
 #: :data:`iapf.physics.urdf.WHEEL_COLLISION`).
 GROUND_GROUP, WHEEL_GROUP = 4, 8
+#: The group of the robot's other links (chassis, casters: PyBullet's default group of a
+#: moving link, ``btBroadphaseProxy::DefaultFilter``, which is also a ray's), and the
+#: obstacles' group. An obstacle's mask is :data:`ROBOT_GROUP` alone: only the chassis
+#: and the casters can meet it. Without it every cylinder standing on the ground is a
+#: pair of the broadphase that the narrowphase tests each step (Bullet skips two static
+#: bodies only by their default masks, which the ground's and the static fields' are
+#: not): with BARN's 300 cylinders that was three quarters of a physics step's cost
+#: (docs/physics.md, "BARN's cylinders").
+ROBOT_GROUP, OBSTACLE_GROUP = 1, 16
 #: PyBullet's ``collisionFilterMode`` 0 (``B3_FILTER_GROUPAMASKB_AND_GROUPBMASKA``): two
 #: bodies collide only when each one's group is in the other's mask, the rule PyBullet's
 #: quickstart guide states for ``setCollisionFilterGroupMask``. PyBullet's default is
@@ -220,7 +229,15 @@ def _static_field(client: int, obstacles: list[Obstacle], height: float, *, visu
             rgbaColors=[_OBSTACLE_RGBA] * count,
             physicsClientId=client,
         )
-    return int(p.createMultiBody(0.0, shape, look, physicsClientId=client))
+    return _only_robot_touches(
+        client, int(p.createMultiBody(0.0, shape, look, physicsClientId=client))
+    )
+
+
+def _only_robot_touches(client: int, body: int) -> int:
+    """Put obstacle ``body`` in :data:`OBSTACLE_GROUP`, meeting :data:`ROBOT_GROUP` only."""
+    p.setCollisionFilterGroupMask(body, -1, OBSTACLE_GROUP, ROBOT_GROUP, physicsClientId=client)
+    return body
 
 
 def _obstacle(client: int, obs: Obstacle, height: float, *, visual: bool) -> int:
@@ -243,6 +260,7 @@ def _obstacle(client: int, obs: Obstacle, height: float, *, visual: bool) -> int
             0.0, shape, look, basePosition=(x, y, 0.5 * height), physicsClientId=client
         )
     )
+    _only_robot_touches(client, body)
     if obs.moving:
         vx, vy = obs.velocity
         p.resetBaseVelocity(body, (vx, vy, 0.0), (0.0, 0.0, 0.0), physicsClientId=client)
@@ -297,6 +315,8 @@ def _robot(client: int, scenario: Scenario, urdf: Path) -> tuple[int, tuple[int,
             spinningFriction=0.0,
             physicsClientId=client,
         )
+    for link in (-1, *casters):  # the parts an obstacle can meet (ROBOT_GROUP)
+        p.setCollisionFilterGroupMask(robot, link, ROBOT_GROUP, -1, physicsClientId=client)
     for link in casters:
         p.changeDynamics(
             robot,
