@@ -52,6 +52,24 @@ CYLINDERS_PER_BODY = 16
 #: the ground alone (its collision sphere reaches past the tyre's sides; see
 #: :data:`iapf.physics.urdf.WHEEL_COLLISION`).
 GROUND_GROUP, WHEEL_GROUP = 4, 8
+#: The group of the robot's other links (chassis, casters: PyBullet's default group of a
+#: moving link, ``btBroadphaseProxy::DefaultFilter``, which is also a ray's), and the
+#: obstacles' group. An obstacle's mask is :data:`ROBOT_GROUP` alone: only the chassis
+#: and the casters can meet it. Without it every cylinder standing on the ground is a
+#: pair of the broadphase that the narrowphase tests each step (Bullet skips two static
+#: bodies only by their default masks, which the ground's and the static fields' are
+#: not): with BARN's 300 cylinders that was three quarters of a physics step's cost
+#: (docs/physics.md, "BARN's cylinders").
+ROBOT_GROUP, OBSTACLE_GROUP = 1, 16
+#: PyBullet's ``collisionFilterMode`` 0 (``B3_FILTER_GROUPAMASKB_AND_GROUPBMASKA``): two
+#: bodies collide only when each one's group is in the other's mask, the rule PyBullet's
+#: quickstart guide states for ``setCollisionFilterGroupMask``. PyBullet's default is
+#: mode 1, "either way" (bullet3 issue 4148, measured with this package's PyBullet):
+#: under it a wheel whose mask is the ground alone still meets every obstacle, whose
+#: own mask takes every group. The Jackal's wheel spheres reach 0.07 m past the sides
+#: of its box footprint: in BARN they touched cylinders the box cleared by 0.04-0.07 m
+#: and ended runs as collisions that no real tyre makes (docs/barn.md, "Bullet's collisions").
+COLLISION_FILTER_AND = 0
 #: Obstacle colour in the GUI (RGBA).
 _OBSTACLE_RGBA = (0.8, 0.3, 0.2, 1.0)
 
@@ -111,11 +129,13 @@ def configure(client: int, scenario: Scenario, physics_dt: float, per_call: int 
     p.setGravity(0.0, 0.0, -scenario.physics.gravity, physicsClientId=client)
     # numSubSteps=0 when per_call is 1: one stepSimulation is exactly one physics_dt.
     # Deterministic overlapping pairs make the broadphase order, hence the trajectory,
-    # repeatable.
+    # repeatable. The collision filter's rule is set to "both ways" (see
+    # :data:`COLLISION_FILTER_AND`): PyBullet's default is the other.
     p.setPhysicsEngineParameter(
         fixedTimeStep=physics_dt * per_call,
         numSubSteps=per_call if per_call > 1 else 0,
         deterministicOverlappingPairs=1,
+        collisionFilterMode=COLLISION_FILTER_AND,
         physicsClientId=client,
     )
 
@@ -209,7 +229,15 @@ def _static_field(client: int, obstacles: list[Obstacle], height: float, *, visu
             rgbaColors=[_OBSTACLE_RGBA] * count,
             physicsClientId=client,
         )
-    return int(p.createMultiBody(0.0, shape, look, physicsClientId=client))
+    return _only_robot_touches(
+        client, int(p.createMultiBody(0.0, shape, look, physicsClientId=client))
+    )
+
+
+def _only_robot_touches(client: int, body: int) -> int:
+    """Put obstacle ``body`` in :data:`OBSTACLE_GROUP`, meeting :data:`ROBOT_GROUP` only."""
+    p.setCollisionFilterGroupMask(body, -1, OBSTACLE_GROUP, ROBOT_GROUP, physicsClientId=client)
+    return body
 
 
 def _obstacle(client: int, obs: Obstacle, height: float, *, visual: bool) -> int:
@@ -232,6 +260,7 @@ def _obstacle(client: int, obs: Obstacle, height: float, *, visual: bool) -> int
             0.0, shape, look, basePosition=(x, y, 0.5 * height), physicsClientId=client
         )
     )
+    _only_robot_touches(client, body)
     if obs.moving:
         vx, vy = obs.velocity
         p.resetBaseVelocity(body, (vx, vy, 0.0), (0.0, 0.0, 0.0), physicsClientId=client)
@@ -286,6 +315,8 @@ def _robot(client: int, scenario: Scenario, urdf: Path) -> tuple[int, tuple[int,
             spinningFriction=0.0,
             physicsClientId=client,
         )
+    for link in (-1, *casters):  # the parts an obstacle can meet (ROBOT_GROUP)
+        p.setCollisionFilterGroupMask(robot, link, ROBOT_GROUP, -1, physicsClientId=client)
     for link in casters:
         p.changeDynamics(
             robot,
