@@ -6,6 +6,7 @@ import math
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 
 from iapf.core.control import Command
@@ -103,3 +104,32 @@ def test_truth_sensing_is_the_default_and_lidar_runs_from_the_scan() -> None:
     expected = lidar.trajectory.t[-1] / en3.lidar.period
     assert lidar.extras["lidar_scans"] == pytest.approx(expected, rel=0.05)
     assert lidar.success
+
+
+def test_an_obstacle_at_the_border_of_the_view_keeps_its_circle() -> None:
+    """Seen whole, then turned away until it lies at the edge of the 270 degree view: the
+    cut arc neither moves the obstacle's centre nor splits it into pieces (the paper's
+    IAPF, which sees centres only, got stuck on those in EN1 and EN4-EN6)."""
+    from iapf.core.raycast import first_hits
+    from iapf.world.lidar import LidarModel
+
+    scenario = _scene([{"centre": [5.0, 5.0], "radius": 0.5}])
+    plant = KinematicPlant()
+    plant.reset(scenario.model_copy(update={"start": scenario.start.model_copy(update={"y": 5.0})}))
+    whole = plant.scan()
+    tracker = Tracker(scenario.lidar, PerceptionParams())
+    tracker.update(whole)
+    laser = LidarModel(scenario.lidar, scenario.robot)  # its range noise
+    x, y, _ = whole.origin
+    seen = []
+    for k, yaw in enumerate((1.8, 2.0, 2.2, 2.3, 2.35)):  # the circle drifts to the border
+        turned = plant.scan()
+        # The same laser turned in place: rays from the same point at the new heading.
+        ranges = first_hits(
+            (x, y), turned.angles + yaw, np.array([[5.0, 5.0]]), np.array([0.5]), 10.0
+        )
+        seen.append(tracker.update(laser.finish(ranges, 0.1 * (k + 1), (x, y, yaw))))
+    for view in seen:
+        assert view.size == 1, view
+        assert _nearest(view.centres, 5.0, 5.0) < 0.05
+        assert view.radii[0] == pytest.approx(0.5, abs=0.06)

@@ -7,14 +7,19 @@ Each scan (:class:`iapf.world.lidar.Scan`, taken at the laser's rate) becomes ci
 2. **Circles.** A cluster that an algebraic circle fit (Kåsa's least squares) explains
    with a radius in ``[fit_min_radius, fit_max_radius]``, a residual within
    ``fit_residual`` and a centre beyond the returns (seen from the sensor) is that
-   circle; any other cluster is covered by pieces of at most ``2 piece_radius`` along
-   it, each the smallest circle about its mean that holds its returns, plus
-   ``margin``. Only surfaces the laser saw become obstacles: nothing behind them.
+   circle, unless the border of the field of view cuts it (its arc ends where the
+   laser stops looking, not where the obstacle does); any other cluster is covered
+   by pieces of at most ``2 piece_radius`` along it, each the smallest circle about
+   its mean that holds its returns, plus ``margin``. Only surfaces the laser saw
+   become obstacles: nothing behind them.
 3. **Tracks.** Circles are matched to the previous tracks by nearest centre within
    ``gate`` (greedy, closest pairs first). A track's velocity is the slope of its
    centres from the oldest within the last ``window`` seconds to the newest, reported
-   once they span half the window and only when faster than ``moving_speed`` (else zero: static).
-   Unmatched circles start tracks; an unmatched track is kept for ``memory`` seconds
+   once they span half the window and only when faster than ``moving_speed`` (else
+   zero: static). Before that, a piece whose centre lies within ``piece_radius`` outside the circle
+   of a static track last taken from a trusted fit is a part of that obstacle, seen
+   whole before: it confirms the track and leaves its circle as it is. Unmatched
+   circles start tracks; an unmatched track is kept for ``memory`` seconds
    while it lies outside the field of view or beyond the range (the laser cannot say
    it has gone), and dropped at once when the laser looks where it was.
 
@@ -135,7 +140,16 @@ def _fits(
 def circles(
     scan: Scan, params: PerceptionParams
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """The circles the scan shows (step 2): centres (M, 2) [m] and radii (M,) [m].
+    """The circles the scan shows (step 2): centres (M, 2) [m] and radii (M,) [m]."""
+    centres, radii, _ = detections(scan, params)
+    return centres, radii
+
+
+def detections(
+    scan: Scan, params: PerceptionParams
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
+    """The circles the scan shows (step 2): centres (M, 2) [m], radii (M,) [m], and
+    which are trusted circle fits (the others: covering pieces).
 
     A cluster is fitted only when its ends lie at least ``fit_min_radius`` apart (a
     shorter arc pins no radius down); the covering pieces of all other clusters are
@@ -148,7 +162,14 @@ def circles(
     last = np.maximum(ends - 1, starts)
     span = np.hypot(*(pts[last] - pts[starts]).T) if len(starts) else np.zeros(0)
     fitted = np.zeros(len(starts), dtype=bool)
-    tried = np.flatnonzero((ends - starts >= 5) & (span >= params.fit_min_radius))
+    # A cluster cut by the border of the field of view is not fitted: its arc ends
+    # where the laser stops looking, not where the obstacle does.
+    beam = np.flatnonzero(np.isfinite(scan.ranges))
+    cut = np.zeros(len(starts), dtype=bool)
+    if len(starts):
+        cut = (beam[starts] == 0) | (beam[ends - 1] == len(scan.ranges) - 1)
+    whole = (ends - starts >= 5) & (span >= params.fit_min_radius) & ~cut
+    tried = np.flatnonzero(whole)
     if len(tried):
         centre, size, good = _fits(pts, starts[tried], ends[tried])
         for n, k in enumerate(tried.tolist()):
@@ -156,12 +177,14 @@ def circles(
                 cs.append((float(centre[n, 0]), float(centre[n, 1])))
                 rs.append(float(size[n, 0]))
                 fitted[k] = True
+    fits = len(rs)
     rest = ~fitted
     if rest.any():
         pc, pr = _pieces(pts, starts[rest], ends[rest], params)
         cs.extend(map(tuple, pc.tolist()))
         rs.extend(pr.tolist())
-    return np.asarray(cs, dtype=float).reshape(-1, 2), np.asarray(rs, dtype=float)
+    trusted = np.arange(len(rs)) < fits
+    return np.asarray(cs, dtype=float).reshape(-1, 2), np.asarray(rs, dtype=float), trusted
 
 
 def _pieces(
@@ -219,6 +242,7 @@ class _Track:
     seen: float
     history: deque[tuple[float, float, float]] = field(default_factory=deque)
     velocity: tuple[float, float] = (0.0, 0.0)
+    fitted: bool = False  # last taken from a trusted circle fit
 
 
 class Tracker:
@@ -231,10 +255,11 @@ class Tracker:
     def update(self, scan: Scan) -> ObstacleView:
         """Take in one scan; the obstacles the planner is shown until the next."""
         p = self.params
-        centres, radii = circles(scan, p)
+        centres, radii, trusted = detections(scan, p)
         t = scan.stamp
         matched_track: set[int] = set()
         matched_det: set[int] = set()
+        self._absorb(centres, trusted, t, matched_track, matched_det)
         if self.tracks and len(radii):
             old = np.asarray([tr.centre for tr in self.tracks])
             dist = np.hypot(
@@ -250,6 +275,7 @@ class Tracker:
                 matched_track.add(i)
                 matched_det.add(j)
                 self._move(self.tracks[i], centres[j], float(radii[j]), t)
+                self.tracks[i].fitted = bool(trusted[j])
             ii, jj = ii[~mutual], jj[~mutual]
             order = np.argsort(dist[ii, jj], kind="stable")
             for i, j in zip(ii[order].tolist(), jj[order].tolist(), strict=True):
@@ -258,6 +284,7 @@ class Tracker:
                 matched_track.add(i)
                 matched_det.add(j)
                 self._move(self.tracks[i], centres[j], float(radii[j]), t)
+                self.tracks[i].fitted = bool(trusted[j])
         kept = [
             tr
             for k, tr in enumerate(self.tracks)
@@ -266,13 +293,48 @@ class Tracker:
         for j in range(len(radii)):
             if j not in matched_det:
                 c = (float(centres[j, 0]), float(centres[j, 1]))
-                kept.append(_Track(c, float(radii[j]), t, deque([(t, c[0], c[1])])))
+                track = _Track(c, float(radii[j]), t, deque([(t, c[0], c[1])]))
+                track.fitted = bool(trusted[j])
+                kept.append(track)
         self.tracks = kept
         return ObstacleView(
             tuple(tr.centre for tr in kept),
             tuple(tr.radius for tr in kept),
             tuple(tr.velocity for tr in kept),
         )
+
+    def _absorb(
+        self,
+        centres: NDArray[np.float64],
+        trusted: NDArray[np.bool_],
+        t: float,
+        matched_track: set[int],
+        matched_det: set[int],
+    ) -> None:
+        """Pieces of a static fitted track's circle confirm it and leave it as it is.
+
+        A piece whose centre lies within ``piece_radius`` outside the circle of a static
+        track last taken from a trusted fit is a part of that obstacle seen whole before (typically
+        its edge at the border of the field of view, or half hidden): it marks the track
+        seen, without moving its centre to the piece's and its radius to the piece's.
+        """
+        fits = [k for k, tr in enumerate(self.tracks) if tr.fitted and tr.velocity == (0.0, 0.0)]
+        pieces = np.flatnonzero(~trusted)
+        if not fits or not len(pieces):
+            return
+        circle = np.asarray([self.tracks[k].centre for k in fits])
+        reach = np.asarray([self.tracks[k].radius for k in fits]) + self.params.piece_radius
+        gap = np.hypot(
+            circle[:, None, 0] - centres[None, pieces, 0],
+            circle[:, None, 1] - centres[None, pieces, 1],
+        )
+        inside = gap <= reach[:, None]
+        for row, col in zip(*np.nonzero(inside), strict=True):
+            k, j = fits[int(row)], int(pieces[col])
+            if j not in matched_det:
+                matched_det.add(j)
+                matched_track.add(k)
+                self.tracks[k].seen = t
 
     def _move(self, tr: _Track, centre: NDArray[np.float64], radius: float, t: float) -> None:
         """A matched track takes the new circle; its velocity is the slope of its centres
