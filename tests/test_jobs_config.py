@@ -110,3 +110,17 @@ def test_batch_then_reproduce_through_the_library(
     assert "re-ran: the recorded batch job" in text
     assert "NOT reproduced" not in text
     assert "runs.csv" in text
+
+
+def test_sensing_is_a_list_on_batch_and_study_and_one_value_on_envelope() -> None:
+    from iapf.jobs.config import JobConfigError, make_config
+
+    study = make_config("study", {"sensing": ["truth", "lidar"]})
+    assert study.sensing == ("truth", "lidar")  # type: ignore[union-attr]
+    assert make_config("batch", {}).sensing == ("truth",)  # type: ignore[union-attr]
+    assert make_config("envelope", {"sensing": "lidar"}).sensing == "lidar"  # type: ignore[union-attr]
+    for kind, bad in (("study", ["lidar", "lidar"]), ("batch", ["sonar"]), ("batch", [])):
+        with pytest.raises(JobConfigError, match="sensing"):
+            make_config(kind, {"sensing": bad})
+    with pytest.raises(JobConfigError, match="sensing"):
+        make_config("envelope", {"sensing": ["truth", "lidar"]})

@@ -130,6 +130,19 @@ class _PlannersAndPlants(BaseModel):
         return names
 
 
+class _Sensings(BaseModel):
+    """A job that runs its runs under one sensing or more (``truth``, ``lidar``)."""
+
+    sensing: tuple[str, ...] = Field(
+        ("truth",), description="what the planners see (truth, lidar, or both: side by side)"
+    )
+
+    @field_validator("sensing")
+    @classmethod
+    def _sensing(cls, value: tuple[str, ...]) -> tuple[str, ...]:
+        return _sensings(value)
+
+
 class EvaluateConfig(_PlannersAndPlants):
     """Every scenario × planner × plant with tables and figures: ``iapf evaluate``."""
 
@@ -142,7 +155,7 @@ class EvaluateConfig(_PlannersAndPlants):
     animate: bool = Field(False, description="also write animations")
 
 
-class BatchConfig(_PlannersAndPlants):
+class BatchConfig(_PlannersAndPlants, _Sensings):
     """Many runs into a resumable store: ``iapf batch``."""
 
     model_config = _CONFIG
@@ -157,17 +170,9 @@ class BatchConfig(_PlannersAndPlants):
     planners: tuple[str, ...] = Field(("tapf", "iapf"), description="planner names")
     plants: tuple[str, ...] = Field(("kinematic", "bullet"), description="plant names")
     figures: bool = Field(True, description="write the figures")
-    sensing: tuple[str, ...] = Field(
-        ("truth",), description="what the planners see (truth, lidar, or both: side by side)"
-    )
-
-    @field_validator("sensing")
-    @classmethod
-    def _sensing(cls, value: tuple[str, ...]) -> tuple[str, ...]:
-        return _sensings(value)
 
 
-class StudyJobConfig(_PlannersAndPlants):
+class StudyJobConfig(_PlannersAndPlants, _Sensings):
     """The robustness study on random solvable scenes: ``iapf study``.
 
     The other scene settings (radii, moving obstacles, time limit) are those of
@@ -193,14 +198,6 @@ class StudyJobConfig(_PlannersAndPlants):
     )
     planners: tuple[str, ...] = Field(default_factory=planner_names, description="planner names")
     plants: tuple[str, ...] = Field(("kinematic", "bullet"), description="plant names")
-    sensing: tuple[str, ...] = Field(
-        ("truth",), description="what the planners see (truth, lidar, or both: side by side)"
-    )
-
-    @field_validator("sensing")
-    @classmethod
-    def _sensing(cls, value: tuple[str, ...]) -> tuple[str, ...]:
-        return _sensings(value)
 
 
 class EnvelopeConfig(BaseModel):
