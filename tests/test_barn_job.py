@@ -275,3 +275,12 @@ def test_tables_and_figure_from_judged_runs(tmp_path: Path) -> None:
     assert "laser sensing" in md
     figure = write_barn_figure(tmp_path, runs)
     assert figure.stat().st_size > 1000
+
+
+def test_barn_md_says_what_the_planners_saw() -> None:
+    from iapf.batch.barn_tables import barn_markdown
+
+    truth, lidar = barn_markdown([], 3), barn_markdown([], 3, "lidar")
+    assert "given the map" in truth
+    assert "laser" in lidar
+    assert "given the map" not in lidar

@@ -79,13 +79,24 @@ def _cell(value: float, digits: int = 3) -> str:
     return "-" if math.isnan(value) else f"{value:.{digits}f}"
 
 
-def barn_markdown(summaries: Sequence[BarnSummary], worlds: int) -> str:
-    """``barn.md``: the summary beside the published DWA row, labelled."""
+def barn_markdown(summaries: Sequence[BarnSummary], worlds: int, sensing: str = "truth") -> str:
+    """``barn.md``: the summary beside the published DWA row, labelled (``sensing``: what
+    the planners saw, ``truth`` or ``lidar``)."""
     d = PUBLISHED_DWA
+    seen = (
+        "Obstacles as the robot's laser shows them (`sensing: lidar`, docs/sensing.md)"
+        if sensing == "lidar"
+        else "Obstacles known to the planner (the scenario's cylinders), no sensing"
+    )
+    given = (
+        "here the planners see through a simulated laser, not Gazebo's"
+        if sensing == "lidar"
+        else "here every planner is given the map"
+    )
     lines = [
         f"# BARN: {worlds} worlds",
         "",
-        "Obstacles known to the planner (the scenario's cylinders), no sensing; the "
+        f"{seen}; the "
         "challenge's task and score (`docs/barn.md`). Rates over finished runs, with 95% "
         "Wilson intervals; mean time over successful runs; mean score over all runs.",
         "",
@@ -112,7 +123,7 @@ def barn_markdown(summaries: Sequence[BarnSummary], worlds: int) -> str:
         f"| {d['mean_score']:.4f} | - |",
         "",
         f"The published row was measured otherwise: {d['measured']}. It is not a "
-        "like-for-like comparison: here every planner is given the map.",
+        f"like-for-like comparison: {given}.",
         "",
     ]
     return "\n".join(lines)
@@ -123,6 +134,7 @@ def write_barn_tables(
     runs: Sequence[BarnRun],
     summaries: Sequence[BarnSummary],
     worlds: Sequence[BarnWorldInfo],
+    sensing: str = "truth",
 ) -> list[Path]:
     """``barn_runs.csv``, ``barn_summary.csv``, ``barn_worlds.csv`` and ``barn.md``."""
     written = [
@@ -138,7 +150,7 @@ def write_barn_tables(
     names, rows = world_table(runs, worlds)
     written.append(_write_csv(out / "barn_worlds.csv", names, rows))
     md = out / "barn.md"
-    write_output(md, barn_markdown(summaries, len(worlds)))
+    write_output(md, barn_markdown(summaries, len(worlds), sensing))
     written.append(md)
     return written
 

@@ -127,7 +127,7 @@ def barn(
         rows = store.rows(hashes)
         runs = judge_rows(rows, worlds, exported.verdicts)
         summaries = summarize_barn(runs, failed=sum(r["status"] != "done" for r in rows))
-        written = write_barn_tables(out, runs, summaries, worlds)
+        written = write_barn_tables(out, runs, summaries, worlds, config.sensing)
         if config.figures and runs:
             written.append(write_barn_figure(out, runs))
         if config.animate:
