@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import csv
+import dataclasses
+import itertools
+import math
 from pathlib import Path
 
 import pytest
@@ -103,3 +106,52 @@ def test_weak_motors_saturate_and_the_verdict_blames_them_in_timing(
     assert "- iapf, default" not in causes  # at the default nothing changes the result
     # ...and the page says the scene at the default does not load the motors or tyres.
     assert "At the default setting: these scenes do not stress the robot" in causes
+
+
+def _speed_step(scenario: object, v: float = 0.02, steps: int = 15) -> list[float]:
+    """The robot's speed [m/s] each 10 ms control step after a small step of the speed
+    command ``v`` [m/s] (small enough that no motor saturates), in MuJoCo."""
+    from iapf.core.control import Command
+    from iapf.sim.registry import make_plant
+
+    plant = make_plant("mujoco")
+    try:
+        xs = [plant.reset(scenario).x]  # type: ignore[arg-type]
+        xs += [plant.step(Command(v, 0.0), 0.01).x for _ in range(steps)]
+    finally:
+        plant.close()
+    return [(b - a) / 0.01 for a, b in itertools.pairwise(xs)]
+
+
+def _rise_time(speeds: list[float], level: float) -> float:
+    """When [s] the speed first reaches ``level``, interpolated between samples."""
+    for k, (a, b) in enumerate(zip([0.0, *speeds], speeds, strict=False)):
+        if b >= level:
+            return 0.01 * (k + (level - a) / (b - a))
+    return math.inf
+
+
+def test_a_payload_retune_keeps_the_speed_loop_as_fast_as_the_bare_robot() -> None:
+    # The driver is retuned for the load from the inertia the engines simulate, the
+    # rotors reflected through the gearboxes included: the loaded robot answers a
+    # small speed step as fast as the bare one. Gains scaled by the mass alone (the
+    # rotors left out) make the loop faster; gains left as they are, much slower.
+    base = resolve_scenario("EN1")
+    level = 0.63 * 0.02
+    bare = _rise_time(_speed_step(base), level)
+    loaded = vary(base, "payload_kg", 40.0)
+    assert loaded.robot.body_mass == base.robot.body_mass + 40.0
+    assert _rise_time(_speed_step(loaded), level) == pytest.approx(bare, rel=0.15)
+    robot = base.robot
+    mass = robot.body_mass + 2.0 * robot.wheel_mass
+    by_mass = dataclasses.replace(
+        loaded.robot,
+        driver_kp=robot.driver_kp * (mass + 40.0) / mass,
+        driver_ki=robot.driver_ki * (mass + 40.0) / mass,
+    )
+    by_mass_rise = _rise_time(_speed_step(base.model_copy(update={"robot": by_mass})), level)
+    assert by_mass_rise < 0.8 * bare
+    untuned = dataclasses.replace(
+        loaded.robot, driver_kp=robot.driver_kp, driver_ki=robot.driver_ki
+    )
+    assert _rise_time(_speed_step(base.model_copy(update={"robot": untuned})), level) > 2 * bare

@@ -27,6 +27,7 @@ from typing import Final
 
 from iapf.batch.spec import RunSpec
 from iapf.core.errors import IapfError
+from iapf.sim.rolling import equivalent_mass
 from iapf.world.scenario import Scenario, resolve_scenario
 
 #: Axis name -> swept values around the default (the default itself is run once).
@@ -63,8 +64,10 @@ def vary(scenario: Scenario, axis: str, value: float) -> Scenario:
 
     ``a_max_mps2`` also scales ``alpha_max`` by the same factor, so the wheels'
     acceleration limit moves as one. ``payload_kg`` adds to the chassis mass and
-    retunes the driver for the load: the PI gains scale with the robot's mass, the
-    inertia each wheel drives, so the speed loop keeps its bandwidth (the default
+    retunes the driver for the load: the PI gains scale with the inertia each wheel
+    drives, the robot's equivalent mass (:func:`iapf.sim.rolling.equivalent_mass`:
+    its mass, the wheels' spin and the rotors reflected through the gearboxes, as
+    both engines simulate them), so the speed loop keeps its bandwidth (the default
     gains were tuned on the unloaded robot). A grid axis ``row@column=v`` sets
     ``column`` to ``v``, then ``row`` to ``value``.
     """
@@ -82,13 +85,10 @@ def vary(scenario: Scenario, axis: str, value: float) -> Scenario:
     elif axis == "stall_torque_nm":
         robot = dataclasses.replace(robot, stall_torque=value)
     elif axis == "payload_kg":
-        mass = robot.body_mass + 2.0 * robot.wheel_mass
-        scale = (mass + value) / mass
+        loaded = dataclasses.replace(robot, body_mass=robot.body_mass + value)
+        scale = equivalent_mass(loaded) / equivalent_mass(robot)
         robot = dataclasses.replace(
-            robot,
-            body_mass=robot.body_mass + value,
-            driver_kp=robot.driver_kp * scale,
-            driver_ki=robot.driver_ki * scale,
+            loaded, driver_kp=robot.driver_kp * scale, driver_ki=robot.driver_ki * scale
         )
     elif axis == "a_max_mps2":
         scale = value / robot.a_max
