@@ -1,5 +1,6 @@
 """The declared verdict on real runs: ideal and physics agree by default, and each part
-can say no: slippery wheels (path), a heavy robot (timing), a bistable scene (tie)."""
+can say no: slippery wheels (path), a heavy robot (timing), a bistable scene (tie); the
+tie probe says no where a scene has one way."""
 
 from __future__ import annotations
 
@@ -7,8 +8,15 @@ from functools import cache
 
 import pytest
 
-from iapf.analysis.agreement import FRECHET_TOLERANCE_M, TOLERANCES, Judged, judge_agreement
-from iapf.analysis.ties import Branches, moved_starts, tie_probe
+from iapf.analysis.agreement import (
+    FRECHET_TOLERANCE_M,
+    TOLERANCES,
+    Agreement,
+    Judged,
+    judge_agreement,
+)
+from iapf.analysis.deviation import discrete_frechet
+from iapf.analysis.ties import Branches, tie_probe
 from iapf.jobs.envelope_grid import vary
 from iapf.sim.loop import RunResult, simulate
 from iapf.sim.plant import KinematicPlant
@@ -92,50 +100,90 @@ def test_a_10_mps2_limit_shows_its_wheel_slip() -> None:
     assert verdict.rms_m > judge_agreement(*_pair("EN3")).rms_m
 
 
-def _other_way(
+def _judged_with_probe(
     env: str, planner: str, engine: str, axis: str = "default", value: float = 0.0
-) -> tuple[RunResult, Branches, RunResult]:
-    """The ideal run, its tie probe, and a physics run from the moved start whose ideal
-    run went the other way round (the engine, from 1 mm aside, passes on that side)."""
+) -> tuple[RunResult, RunResult, Branches, Agreement]:
+    """The scene's own ideal and physics runs (no start moved), the ideal's tie probe,
+    and the verdict with that probe."""
+    ideal, physics = _pair(env, planner, axis, value, engine)
     scenario = vary(resolve_scenario(env), axis, value)
-    ideal = simulate(scenario, planner, KinematicPlant())
     probe = tie_probe(scenario, planner, Judged.of_result(ideal))
-    side = 0 if "moved 1 mm left" in probe.why else 1
-    plant = make_plant(engine)
-    try:
-        physics = simulate(moved_starts(scenario)[side], planner, plant)
-    finally:
-        plant.close()
-    return ideal, probe, physics
+    return ideal, physics, probe, judge_agreement(ideal, physics, probe=lambda: probe)
+
+
+def _side(run: RunResult) -> str:
+    """Which side of the start-goal line y = 5 the run passes the obstacle on."""
+    y = run.trajectory.xy[:, 1]
+    return "above" if y.max() - 5.0 > 5.0 - y.min() else "below"
 
 
 @pytest.mark.slow
-def test_tapf_in_a_bistable_scene_is_a_tie_not_a_disagreement() -> None:
+def test_tapf_in_en5_ties_where_mujoco_takes_the_other_side_and_agrees_at_the_defaults() -> None:
     pytest.importorskip("mujoco")
-    # With the engines matched MuJoCo no longer breaks TAPF's EN5 tie the other way
-    # from the same start (EN4 neither: it stalls on the ideal's side, its stuck path
-    # 0.11 m off, a path disagreement); from the start 1 mm aside where the ideal goes
-    # the other way, it does: metres from the ideal run, yet no plant to blame.
-    ideal, probe, physics = _other_way("EN5", "tapf", "mujoco")
-    assert "bistable" in probe.why
-    assert judge_agreement(ideal, physics).disagrees
-    verdict = judge_agreement(ideal, physics, probe=lambda: probe)
+    # EN5's obstacle sits on the start-goal line. The ideal passes below; moved 1 mm
+    # left or turned 1 mrad left, it passes above. At the defaults both engines pass
+    # below and agree; at wheel friction 0.3 MuJoCo, from the scene's own start,
+    # passes above, metres from the ideal run: the ideal's other way, a tie.
+    for engine in ("bullet", "mujoco"):
+        assert judge_agreement(*_pair("EN5", "tapf", engine=engine)).agrees
+    ideal, physics, probe, verdict = _judged_with_probe(
+        "EN5", "tapf", "mujoco", "wheel_friction", 0.3
+    )
+    assert (_side(ideal), _side(physics)) == ("below", "above")
+    assert "moved 1 mm left its path shifts" in probe.why
+    assert "turned 1 mrad left its path shifts" in probe.why
+    assert judge_agreement(ideal, physics).disagrees  # without the probe
     assert verdict.tie, verdict.reason
     assert not verdict.disagrees
-    assert verdict.reason.startswith("tie: the ideal run is bistable")
+    assert verdict.frechet_m > 3.0
 
 
 @pytest.mark.slow
-def test_iapf_robust_in_en4_is_a_tie_and_iapf_in_en3_is_not_bistable() -> None:
-    # At wheel friction 0.1 iapf-robust's ideal run of EN4 goes round the other side of
-    # the obstacle from a start 1 mm to the left; so does Bullet from there.
-    ideal, found, physics = _other_way("EN4", "iapf-robust", "bullet", "wheel_friction", 0.1)
-    assert "bistable" in found.why
-    assert "path shifts" in found.why
-    assert len(found.runs) == 2  # the ideal and the one moved run that went the other way
-    assert judge_agreement(ideal, physics).disagrees
-    verdict = judge_agreement(ideal, physics, probe=lambda: found)
-    assert verdict.tie, verdict.reason
-    # The probe can say no: a scene with one way round is not a tie.
-    ideal, _ = _pair("EN3")
-    assert tie_probe(resolve_scenario("EN3"), "iapf", Judged.of_result(ideal)).runs == ()
+def test_tapf_in_en4_is_bistable_but_its_engines_disagree_in_the_stall_not_in_the_side() -> None:
+    # EN4 is bistable for TAPF (1 mm or 1 mrad to the left, the ideal passes above), yet
+    # both engines pass below with the ideal and stall with it at the same local
+    # minimum 0.5 m past the goal, where the obstacle's repulsion holds the robot. Their
+    # paths part only there: each robot wanders along the minimum's valley until the
+    # run is declared stuck, and the wanders differ by more than the path tolerance.
+    # Not a tie: no plant took the ideal's other way.
+    pytest.importorskip("mujoco")
+    for engine in ("bullet", "mujoco"):
+        ideal, physics, probe, verdict = _judged_with_probe("EN4", "tapf", engine)
+        assert "bistable" in probe.why
+        assert ideal.reason.value == physics.reason.value == "stuck"
+        assert _side(ideal) == _side(physics) == "below"
+        assert verdict.agreement == "path", verdict.reason
+        assert f"{engine} follows none, nearest the unmoved ideal's way" in verdict.reason
+        # Up to the stall (the robot past x = 10.3 m) the paths agree closely.
+        cut = [r.trajectory.xy[r.trajectory.xy[:, 0] < 10.3] for r in (ideal, physics)]
+        assert discrete_frechet(*cut) < 0.5 * FRECHET_TOLERANCE_M
+        assert verdict.frechet_m > FRECHET_TOLERANCE_M
+
+
+@pytest.mark.slow
+def test_iapf_robust_in_en4_is_bistable_and_its_engines_keep_the_ideals_side() -> None:
+    # EN4 is bistable for iapf-robust too (1 mm or 1 mrad to the left, the ideal passes
+    # above, 2.4 m away); from the scene's own start both engines pass below with the
+    # ideal and agree with it, at the defaults and at wheel friction 0.1.
+    pytest.importorskip("mujoco")
+    ideal = _pair("EN4", "iapf-robust")[0]
+    probe = tie_probe(resolve_scenario("EN4"), "iapf-robust", Judged.of_result(ideal))
+    assert "moved 1 mm left its path shifts 2.4" in probe.why
+    for axis, value in (("default", 0.0), ("wheel_friction", 0.1)):
+        for engine in ("bullet", "mujoco"):
+            ideal, physics = _pair("EN4", "iapf-robust", axis, value, engine)
+            assert _side(ideal) == _side(physics) == "below"
+            assert judge_agreement(ideal, physics).agrees
+
+
+@pytest.mark.slow
+def test_the_probe_finds_no_tie_where_the_scene_has_one_way() -> None:
+    # IAPF in EN3 and EN1 goes the same way from all four nearby starts; a real
+    # disagreement there (wheel friction 0.1) stays one with the probe.
+    for env in ("EN3", "EN1"):
+        ideal, _ = _pair(env)
+        assert tie_probe(resolve_scenario(env), "iapf", Judged.of_result(ideal)).runs == ()
+    _, _, probe, verdict = _judged_with_probe("EN1", "iapf", "bullet", "wheel_friction", 0.1)
+    assert probe.runs == ()
+    assert verdict.disagrees
+    assert "timing" in verdict.failed

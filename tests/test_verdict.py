@@ -99,6 +99,7 @@ def test_a_tie_is_reported_apart_and_probed_only_on_disagreement() -> None:
     astray = judge(ideal, _run("bullet", 0.3, shift=0.5), probe=probe)
     assert astray.disagrees
     assert "do not follow two of its ways" in astray.reason
+    assert "bullet follows none, nearest" in astray.reason
     # Two runs near the same way, yet apart from each other, are not a tie either.
     above, below = _run("bullet", 0.3, shift=0.06), _run("mujoco", 0.3, shift=-0.06)
     assert judge(above, below, probe=probe).agreement == "path"

@@ -317,22 +317,31 @@ def judge(
         reason += f" ({physics})"
     branches = probe() if probe is not None else Branches()
     if branches.runs:
-        ways_a, ways_b = (_ways(branches, run, tolerances) for run in (reference, other))
+        on_a, on_b = (_on_ways(branches, run, tolerances) for run in (reference, other))
+        ways_a, ways_b = ({i for i, v in enumerate(on) if v.agrees} for on in (on_a, on_b))
         if any(i != j for i in ways_a for j in ways_b):
             why = f"tie: {branches.why}, the two runs follow two of its ways; differs by {reason}"
             return Agreement(False, frechet, why, TIE, rms, delta)
-        reason += f"; {branches.why}, but the two runs do not follow two of its ways"
+        reason += (
+            f"; {branches.why}, but the two runs do not follow two of its ways ("
+            + ", ".join(_nearest_way(run, on) for run, on in ((reference, on_a), (other, on_b)))
+            + ")"
+        )
     label = "+".join(p for p in PARTS if p in failed)
     return Agreement(False, frechet, reason, label, rms, delta)
 
 
-def _ways(branches: Branches, run: Judged, tolerances: Tolerances) -> set[int]:
-    """The indices of the branches ``run`` agrees with."""
-    return {
-        i
-        for i, branch in enumerate(branches.runs)
-        if judge(branch, run, tolerances=tolerances).agrees
-    }
+def _on_ways(branches: Branches, run: Judged, tolerances: Tolerances) -> list[Agreement]:
+    """The verdict of ``run`` against each of the branches, in order."""
+    return [judge(branch, run, tolerances=tolerances) for branch in branches.runs]
+
+
+def _nearest_way(run: Judged, on_ways: list[Agreement]) -> str:
+    """Which way of the ideal ``run`` follows, or is nearest, in words."""
+    k = min(range(len(on_ways)), key=lambda i: on_ways[i].frechet_m)
+    way = "the unmoved ideal's way" if k == 0 else "a moved ideal's way"
+    verb = "follows" if on_ways[k].agrees else "follows none, nearest"
+    return f"{run.plant} {verb} {way} (Fréchet {on_ways[k].frechet_m:.3f} m)"
 
 
 def _physics_text(*runs: Judged) -> str:
