@@ -158,6 +158,14 @@ def test_tapf_in_en4_is_bistable_but_its_engines_disagree_in_the_stall_not_in_th
         cut = [r.trajectory.xy[r.trajectory.xy[:, 0] < 10.3] for r in (ideal, physics)]
         assert discrete_frechet(*cut) < 0.5 * FRECHET_TOLERANCE_M
         assert verdict.frechet_m > FRECHET_TOLERANCE_M
+    # At wheel friction 0.3 MuJoCo does pass above, the ideal's other way, but its
+    # wander in the stall leaves that way too: still a disagreement, said as such.
+    ideal, physics, probe, verdict = _judged_with_probe(
+        "EN4", "tapf", "mujoco", "wheel_friction", 0.3
+    )
+    assert (_side(ideal), _side(physics)) == ("below", "above")
+    assert verdict.disagrees, verdict.reason
+    assert "mujoco follows none, nearest a moved ideal's way" in verdict.reason
 
 
 @pytest.mark.slow
