@@ -88,8 +88,8 @@ def test_weak_motors_saturate_and_the_verdict_blames_them_in_timing(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     # 0.1 N·m of stall torque is less than the 1 m/s² limit asks of a wheel and its
-    # reflected rotor: the motors saturate and the robot falls behind its twin (in
-    # Bullet it falls so far behind that it ends stuck).
+    # reflected rotor: the motors saturate and the robot falls so far behind its twin
+    # that, in both engines, it ends stuck.
     _, files, ideal = _one_setting(tmp_path, monkeypatch, "stall_torque_nm", 0.1)
     for engine in ("bullet", "mujoco"):
         default, weak = ideal[("default", engine)], ideal[("stall_torque_nm", engine)]

@@ -13,9 +13,9 @@ defaults :data:`TOLERANCES`):
    a robot that follows the ideal path late passes it, and fails here.
 
 Two runs **agree** when all three parts hold. When they do not, the verdict is a
-**tie** if the ideal run is itself bistable: repeated from starts moved by about
-1 mm (:mod:`iapf.analysis.ties`), it changes outcome or path by more than the
-tolerances, and the two runs of the pair agree with two different ways the ideal takes.
+**tie** if the ideal run is itself bistable: repeated from starts moved by 1 mm or
+turned by 1 mrad (:mod:`iapf.analysis.ties`), it changes outcome or path by more than
+the tolerances, and the two runs of the pair agree with two different ways the ideal takes.
 Which way the scene falls is then decided by round-off, not by contact dynamics.
 Ties are reported apart from disagreements. The probe is run only for a pair that
 would otherwise disagree.
@@ -398,7 +398,8 @@ def verdict_rule(tolerances: Tolerances = TOLERANCES) -> str:
         f"time-aligned RMS distance is at most {t.rms_m:g} m and their times to goal "
         f"differ by at most {t.time_to_goal_fraction:.0%} or {t.time_to_goal_s:g} s "
         "(timing); a pair that differs only because the ideal run changes side or "
-        "outcome when its start moves 1 mm is a tie (`iapf/analysis/agreement.py`)."
+        "outcome when its start moves 1 mm or turns 1 mrad is a tie "
+        "(`iapf/analysis/agreement.py`)."
     )
 
 
