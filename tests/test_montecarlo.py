@@ -8,9 +8,7 @@ from multiprocessing import get_context
 import numpy as np
 import pytest
 
-from iapf.core.kinematics import unicycle_step
-from iapf.core.numerics import ARRAY
-from iapf.sim.batched import PerturbedScenes, perturb, run_batch, unicycle_vector_step
+from iapf.sim.batched import PerturbedScenes, perturb, run_batch
 from iapf.sim.loop import Reason, simulate
 from iapf.sim.plant import KinematicPlant
 from iapf.sim.registry import make_planner
@@ -59,23 +57,17 @@ def _compare_with_single_runs(
 ) -> list[Reason]:
     """Run the batch and each copy alone; assert they agree; return the single reasons.
 
-    Reached, collision, timeout and fault end at the same step and pose. A stuck
-    robot chatters in its trap, where the batch's heading kept as a unit vector and
-    the loop's angle part by round-off: both say stuck, in the same trap, but may say
-    it a few tenths of a second apart.
+    The batch runs the single robot's command path on arrays, so every copy ends for
+    the same reason, at the same step, at the same pose to the last bit.
     """
     batch = run_batch(scenes, make_planner(planner, scenario), scenario)
     reasons = []
     for i in range(scenes.size):
         single = simulate(_copy(scenario, scenes, i), planner, KinematicPlant())
-        end = [single.trajectory.x[-1], single.trajectory.y[-1]]
+        end = [single.trajectory.x[-1], single.trajectory.y[-1], single.trajectory.theta[-1]]
         assert batch.reasons[i] is single.reason, i
-        if single.reason is Reason.STUCK:
-            assert abs(batch.steps[i] - single.metrics.steps) * scenario.simulation.dt < 1.0, i
-            assert np.hypot(*(batch.pose[i, :2] - end)) < 0.05, i
-        else:
-            assert batch.steps[i] == single.metrics.steps, i
-            np.testing.assert_allclose(batch.pose[i, :2], end, atol=1e-3, err_msg=str(i))
+        assert batch.steps[i] == single.metrics.steps, i
+        np.testing.assert_array_equal(batch.pose[i], end, err_msg=str(i))  # bit for bit
         reasons.append(single.reason)
     return reasons
 
@@ -128,16 +120,3 @@ def test_splitting_over_processes_does_not_change_results() -> None:
     np.testing.assert_array_equal(one.pose, three.pose)
     np.testing.assert_array_equal(one.codes, three.codes)
     np.testing.assert_array_equal(one.steps, three.steps)
-
-
-def test_vector_heading_step_equals_angle_step() -> None:
-    rng = np.random.default_rng(11)
-    x, y, theta = rng.normal(size=(3, 1000))
-    v = rng.uniform(-1, 1, 1000)
-    omega = rng.uniform(-3, 3, 1000)
-    omega[:10] = 0.0  # straight lines too
-    ex, ey, et = unicycle_step(x, y, theta, v, omega, 0.05, ARRAY)
-    nx, ny, c, s = unicycle_vector_step(x, y, np.cos(theta), np.sin(theta), v, omega, 0.05)
-    np.testing.assert_allclose(nx, ex, atol=1e-12)
-    np.testing.assert_allclose(ny, ey, atol=1e-12)
-    np.testing.assert_allclose(np.arctan2(s, c), np.arctan2(np.sin(et), np.cos(et)), atol=1e-12)

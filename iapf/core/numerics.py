@@ -30,6 +30,7 @@ def _scalar_sinc(h: float) -> float:
 class ScalarOps:
     """Operations on Python floats (fast for one robot)."""
 
+    abs = staticmethod(abs)
     exp = staticmethod(math.exp)
     sqrt = staticmethod(math.sqrt)
     sin = staticmethod(math.sin)
@@ -55,8 +56,9 @@ class ScalarOps:
 
 
 class ArrayOps:
-    """The same operations on broadcast NumPy arrays."""
+    """The same operations on broadcast NumPy arrays, giving the same floats elementwise."""
 
+    abs = staticmethod(np.abs)
     exp = staticmethod(np.exp)
     sqrt = staticmethod(np.sqrt)
     sin = staticmethod(np.sin)
@@ -69,8 +71,10 @@ class ArrayOps:
 
     @staticmethod
     def sinc(h: Any) -> Any:
-        # np.sinc is the normalized sin(pi x)/(pi x).
-        return np.sinc(np.asarray(h) / np.pi)
+        # The scalar's arithmetic, not np.sinc (sin(pi x)/(pi x) rounds differently).
+        h = np.asarray(h, dtype=float)
+        small = np.abs(h) < 1e-6
+        return np.where(small, 1.0 - h * h / 6.0, np.sin(h) / np.where(small, 1.0, h))
 
 
 #: An ops namespace: :class:`ScalarOps` or :class:`ArrayOps`. Duck-typed on purpose:
@@ -86,12 +90,13 @@ _TAU: Final = 2.0 * math.pi
 def wrap_angle(angle: Any) -> Any:
     """Wrap an angle to ``[-pi, pi)`` [rad]; floats and arrays alike.
 
-    This is the project's one angle-wrap helper. On arrays it uses ``floor``, about
-    eight times faster than NumPy's ``%`` for float64; both floor, so they agree.
+    This is the project's one angle-wrap helper. On arrays it uses ``np.mod``, which
+    computes Python's float ``%`` (``fmod`` with the sign fixed), so an angle wraps to
+    the same float in the single-robot loop and in the batched one.
     """
     if isinstance(angle, float | int):
         wrapped = (angle + math.pi) % _TAU - math.pi
         # Just below -pi, the sum rounds so that % gives tau - pi = +pi: fold it back.
         return -math.pi if wrapped >= math.pi else wrapped
-    wrapped = angle - _TAU * np.floor((angle + math.pi) / _TAU)
+    wrapped = np.mod(angle + math.pi, _TAU) - math.pi
     return np.where(wrapped >= math.pi, -math.pi, wrapped)

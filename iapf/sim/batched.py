@@ -5,13 +5,13 @@ evaluated on arrays): a batch of N copies gives each robot the reason, the step 
 the pose that N runs of :func:`iapf.sim.loop.simulate` on the kinematic plant give.
 The planner's field is the same code as the single-robot loop, evaluated with
 :data:`iapf.core.numerics.ARRAY` ops on arrays of shape (N,) (``Planner.force_array``).
-The robot's command limits are :func:`iapf.sim.limits.limit_arrays`, the same as the
-single-robot plants'. The polar law (Eq. 11-14) and the exact unicycle step (Eq. 10)
-are written here for
-a heading kept as a unit vector ``(cos θ, sin θ)``: the same mathematics with two
-trigonometric calls a step instead of seven (NumPy's float64 ``sin`` is ~30 times
-slower than a multiply). ``tests/test_montecarlo.py`` checks a batch
-against the single-robot loop, including copies that collide and copies that stall.
+The command path is the single robot's too, on arrays: the polar law
+(:func:`iapf.core.control.polar_law`, Eq. 11-14), the command limits
+(:class:`iapf.sim.limits.CommandLimits`) and the exact unicycle step
+(:func:`iapf.core.kinematics.unicycle_step`, Eq. 10), each written once on the
+:mod:`iapf.core.numerics` ops, whose array and float operations give the same floats.
+``tests/test_montecarlo.py`` checks a batch against the single-robot loop, including
+copies that collide and copies that stall.
 """
 
 from __future__ import annotations
@@ -23,10 +23,11 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from iapf.core.control import ControllerParams
+from iapf.core.control import polar_law
+from iapf.core.kinematics import unicycle_step
 from iapf.core.numerics import ARRAY
 from iapf.core.planners import IapfPlanner, TapfPlanner
-from iapf.sim.limits import limit_arrays
+from iapf.sim.limits import CommandLimits
 from iapf.sim.termination import (
     ORDER,
     RUNNING,
@@ -124,49 +125,6 @@ class BatchOutcome:
         return int(self.steps.sum())
 
 
-def polar_command(
-    rho: Array, c: Array, s: Array, fx: Array, fy: Array, ctrl: ControllerParams
-) -> tuple[Array, Array]:
-    """Eq. 11-14 for headings given as unit vectors ``(c, s) = (cos θ, sin θ)``.
-
-    ``α = atan2(F × h, F · h)`` is ``wrap(atan2(F_y, F_x) - θ)`` without the wrap,
-    and ``cos α = F · h / |F|`` (1 where F = 0, as atan2(0, 0) = 0 gives α = 0).
-    """
-    dot = fx * c + fy * s
-    cross = fy * c - fx * s
-    alpha = np.arctan2(cross, dot)
-    norm = np.hypot(fx, fy)
-    cos_alpha = np.where(norm > 0.0, dot / np.where(norm > 0.0, norm, 1.0), 1.0)
-    moving = rho > ctrl.goal_tolerance
-    if ctrl.law == "paper":
-        v = np.clip(ctrl.k_rho * rho * cos_alpha, -ctrl.v_max, ctrl.v_max) * moving
-    else:  # the turn-first law of iapf.core.control, with the same tanh arithmetic
-        e = np.exp(2.0 * np.minimum(ctrl.k_rho * rho / ctrl.v_max, 20.0))
-        v = ctrl.v_max * (1.0 - 2.0 / (e + 1.0)) * np.maximum(cos_alpha, 0.0) * moving
-    omega = np.clip(ctrl.k_alpha * alpha, -ctrl.omega_max, ctrl.omega_max) * moving
-    return v, omega
-
-
-def unicycle_vector_step(
-    x: Array, y: Array, c: Array, s: Array, v: Array, omega: Array, dt: float
-) -> tuple[Array, Array, Array, Array]:
-    """Exact arc step of Eq. 10 (see :func:`iapf.core.kinematics.unicycle_step`) on a unit
-    heading vector: chord ``v dt sin(h)/h`` along ``θ + h``, heading turned by ``2h``,
-    with ``h = ω dt / 2``; only ``sin h`` and ``cos h`` are evaluated."""
-    h = 0.5 * omega * dt
-    sh = np.sin(h)
-    ch = np.cos(h)
-    small = np.abs(h) < 1e-6
-    sinc = np.where(small, 1.0 - h * h / 6.0, sh / np.where(small, 1.0, h))
-    chord = v * dt * sinc
-    mc = c * ch - s * sh  # heading at mid-step
-    ms = s * ch + c * sh
-    nc = mc * ch - ms * sh  # heading at the end
-    ns = ms * ch + mc * sh
-    norm = np.hypot(nc, ns)  # keeps |h| = 1 against round-off drift
-    return x + chord * mc, y + chord * ms, nc / norm, ns / norm
-
-
 @dataclass
 class _Running:
     """The robots of a chunk still running, compacted as runs end.
@@ -178,8 +136,7 @@ class _Running:
     index: NDArray[np.int64]
     x: Array
     y: Array
-    c: Array
-    s: Array
+    theta: Array
     gx: Array
     gy: Array
     centres: Array
@@ -191,8 +148,7 @@ class _Running:
             self.index[mask],
             self.x[mask],
             self.y[mask],
-            self.c[mask],
-            self.s[mask],
+            self.theta[mask],
             self.gx[mask],
             self.gy[mask],
             self.centres[:, :, mask],
@@ -202,13 +158,11 @@ class _Running:
 
 
 def _start(scenes: PerturbedScenes) -> _Running:
-    theta = scenes.start[:, 2]
     return _Running(
         np.arange(scenes.size),
         scenes.start[:, 0].copy(),
         scenes.start[:, 1].copy(),
-        np.cos(theta),
-        np.sin(theta),
+        scenes.start[:, 2].copy(),
         scenes.goal[:, 0].copy(),
         scenes.goal[:, 1].copy(),
         np.ascontiguousarray(scenes.centres.transpose(1, 2, 0)),
@@ -226,6 +180,7 @@ def _run_chunk(
     """Step one chunk until every run has ended (or ``max_steps``): pose, codes, steps."""
     limits = Limits.of(scenario)
     ctrl = scenario.controller
+    bounds = CommandLimits(scenario.robot)
     velocity = scenes.velocity[:, :, None]  # (K, 2, 1)
     radii = np.array([o.radius for o in scenario.obstacles], dtype=float)
     # Contact distance per obstacle, as the kinematic plant's (footprint + radius) [m].
@@ -243,13 +198,11 @@ def _run_chunk(
         at = robots.centres + velocity * t
         rho = np.hypot(robots.gx - robots.x, robots.gy - robots.y)
         if box.is_box:
-            gaps = box.gaps(
-                robots.x, robots.y, np.arctan2(robots.s, robots.c), np.moveaxis(at, 2, 0), radii
-            )
+            gaps = box.gaps(robots.x, robots.y, robots.theta, np.moveaxis(at, 2, 0), radii)
             contact = np.any(gaps < 0.0, axis=1)
         else:
             contact = np.any(np.hypot(robots.x - at[:, 0], robots.y - at[:, 1]) < reach, axis=0)
-        finite = finite_pose(robots.x, robots.y, robots.c + robots.s)
+        finite = finite_pose(robots.x, robots.y, robots.theta)
         code = reason_code(False, finite, contact, rho, t, limits, watch, ARRAY)
         ended = code != RUNNING
         if max_steps is not None and step >= max_steps:
@@ -258,8 +211,7 @@ def _run_chunk(
             done = robots.index[ended]
             codes[done] = code[ended]
             steps[done] = step
-            heading = np.arctan2(robots.s[ended], robots.c[ended])
-            pose[done] = np.stack([robots.x[ended], robots.y[ended], heading], -1)
+            pose[done] = np.stack([robots.x[ended], robots.y[ended], robots.theta[ended]], -1)
             going = ~ended
             robots, at, rho = robots.keep(going), at[:, :, going], rho[going]
             watch.keep(going)
@@ -267,12 +219,13 @@ def _run_chunk(
             break
         obstacles = [(at[j, 0], at[j, 1]) for j in range(at.shape[0])]
         fx, fy = planner.force_array(robots.x, robots.y, (robots.gx, robots.gy), obstacles)
-        v, omega = polar_command(rho, robots.c, robots.s, fx, fy, ctrl)
+        goal = (robots.gx, robots.gy)
+        v, omega = polar_law(robots.x, robots.y, robots.theta, fx, fy, goal, ctrl, ARRAY)
         # The robot's limits, as every plant applies them, from each robot's last command.
-        v, omega = limit_arrays(v, omega, robots.v, robots.w, scenario.robot, limits.dt)
+        v, omega = bounds.apply(v, omega, robots.v, robots.w, limits.dt, ARRAY)
         robots.v, robots.w = v, omega
-        robots.x, robots.y, robots.c, robots.s = unicycle_vector_step(
-            robots.x, robots.y, robots.c, robots.s, v, omega, limits.dt
+        robots.x, robots.y, robots.theta = unicycle_step(
+            robots.x, robots.y, robots.theta, v, omega, limits.dt, ARRAY
         )
         # Summed step by step as the plant sums it, so the times are the same floats.
         t += limits.dt

@@ -18,10 +18,10 @@ it to their wheel drivers. The comparison of plants is then like for like.
 
 from __future__ import annotations
 
-import numpy as np
-from numpy.typing import NDArray
+from typing import Any
 
 from iapf.core.control import Command
+from iapf.core.numerics import SCALAR, Ops
 from iapf.sim.wheels import WheelMapper
 from iapf.world.robot import RobotSpec
 
@@ -29,29 +29,22 @@ from iapf.world.robot import RobotSpec
 REVERSAL_DEADBAND = 1e-3
 
 
-class CommandLimiter:
-    """Limits successive commands for one robot; :meth:`reset` at the start of a run.
+class CommandLimits:
+    """The robot spec's command limits, applied to floats or to arrays of robots alike.
 
-    It also counts the run's speed reversals (sign changes of the applied v) in
-    :attr:`reversals`.
+    This is the one implementation of steps 1-3 above: :class:`CommandLimiter` calls it
+    with :data:`~iapf.core.numerics.SCALAR` for one robot, the batched loop
+    (:mod:`iapf.sim.batched`) with :data:`~iapf.core.numerics.ARRAY`, so both give the
+    same floats for the same state.
 
     Parameters
     ----------
     spec
         Supplies ``v_max`` [m/s], ``omega_max`` [rad/s], ``a_max`` [m/s²],
-        ``alpha_max`` [rad/s²] and, through the mapper, ``max_wheel_speed`` [rad/s].
+        ``alpha_max`` [rad/s²] and, through the mapper, the wheels' limit.
     """
 
-    __slots__ = (
-        "a_max",
-        "alpha_max",
-        "direction",
-        "last",
-        "mapper",
-        "omega_max",
-        "reversals",
-        "v_max",
-    )
+    __slots__ = ("a_max", "alpha_max", "mapper", "omega_max", "v_max")
 
     def __init__(self, spec: RobotSpec) -> None:
         # Plain floats: called once per control step.
@@ -60,6 +53,54 @@ class CommandLimiter:
         self.a_max = float(spec.a_max)
         self.alpha_max = float(spec.alpha_max)
         self.mapper = WheelMapper(spec)
+
+    def target(self, v: Any, omega: Any, ops: Ops = SCALAR) -> tuple[Any, Any]:
+        """``(v, omega)`` [m/s], [rad/s] saturated and wheel-limited (steps 1 and 2)."""
+        v = ops.clip(v, -self.v_max, self.v_max)
+        omega = ops.clip(omega, -self.omega_max, self.omega_max)
+        _, _, scale = self.mapper.speeds(v, omega, ops)
+        over = scale < 1.0
+        return ops.where(over, v * scale, v), ops.where(over, omega * scale, omega)
+
+    def apply(
+        self, v: Any, omega: Any, last_v: Any, last_omega: Any, dt: float, ops: Ops = SCALAR
+    ) -> tuple[Any, Any]:
+        """The command to apply for the next ``dt`` [s] after ``(last_v, last_omega)``.
+
+        Steps 1 and 2 give the target; step 3 shortens the step from the last command
+        toward it by one factor, so the applied command lies on the segment between.
+        """
+        v, omega = self.target(v, omega, ops)
+        dv, dw = v - last_v, omega - last_omega
+        reach_v, reach_w = self.a_max * dt, self.alpha_max * dt
+        abs_dv, abs_dw = ops.abs(dv), ops.abs(dw)
+        scale = ops.where(abs_dv > reach_v, reach_v / ops.where(abs_dv > 0.0, abs_dv, 1.0), 1.0)
+        turn = abs_dw * scale > reach_w
+        scale = ops.where(turn, reach_w / ops.where(abs_dw > 0.0, abs_dw, 1.0), scale)
+        full = scale == 1.0
+        return (
+            ops.where(full, v, last_v + scale * dv),
+            ops.where(full, omega, last_omega + scale * dw),
+        )
+
+
+class CommandLimiter:
+    """Limits successive commands for one robot; :meth:`reset` at the start of a run.
+
+    It remembers the last applied command (the rate limits' memory) and counts the
+    run's speed reversals (sign changes of the applied v) in :attr:`reversals`; the
+    limits themselves are :class:`CommandLimits`.
+
+    Parameters
+    ----------
+    spec
+        The robot whose limits apply.
+    """
+
+    __slots__ = ("direction", "last", "limits", "reversals")
+
+    def __init__(self, spec: RobotSpec) -> None:
+        self.limits = CommandLimits(spec)
         self.last = Command(0.0, 0.0)
         self.direction = 0.0
         self.reversals = 0
@@ -72,12 +113,7 @@ class CommandLimiter:
 
     def target(self, command: Command) -> Command:
         """``command`` saturated and wheel-limited (steps 1 and 2), without rate limits."""
-        v = min(self.v_max, max(-self.v_max, command.v))
-        omega = min(self.omega_max, max(-self.omega_max, command.omega))
-        wheels = self.mapper.to_wheels(v, omega)
-        if wheels.scale < 1.0:
-            v, omega = v * wheels.scale, omega * wheels.scale
-        return Command(v, omega)
+        return Command(*self.limits.target(command.v, command.omega))
 
     def __call__(self, command: Command, dt: float) -> Command:
         """The command to apply for the next ``dt`` [s]; remembered as the last one.
@@ -86,16 +122,8 @@ class CommandLimiter:
         """
         if not (abs(command.v) < float("inf") and abs(command.omega) < float("inf")):
             return command
-        goal = self.target(command)
         last = self.last
-        dv, dw = goal.v - last.v, goal.omega - last.omega
-        reach_v, reach_w = self.a_max * dt, self.alpha_max * dt
-        scale = 1.0
-        if abs(dv) > reach_v:
-            scale = reach_v / abs(dv)
-        if abs(dw) * scale > reach_w:
-            scale = reach_w / abs(dw)
-        applied = goal if scale == 1.0 else Command(last.v + scale * dv, last.omega + scale * dw)
+        applied = Command(*self.limits.apply(command.v, command.omega, last.v, last.omega, dt))
         self.last = applied
         self._count_reversal(applied.v)
         return applied
@@ -108,49 +136,3 @@ class CommandLimiter:
         if self.direction != 0.0 and sign != self.direction:
             self.reversals += 1
         self.direction = sign
-
-
-def limit_arrays(
-    v: NDArray[np.float64],
-    omega: NDArray[np.float64],
-    last_v: NDArray[np.float64],
-    last_omega: NDArray[np.float64],
-    spec: RobotSpec,
-    dt: float,
-) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """:class:`CommandLimiter`'s limits on arrays of robots, shape (N,) each.
-
-    Parameters
-    ----------
-    v, omega
-        Requested commands [m/s], [rad/s].
-    last_v, last_omega
-        Each robot's last applied command [m/s], [rad/s].
-    spec
-        The robot's limits.
-    dt
-        Control period [s].
-
-    Returns
-    -------
-    v, omega
-        The commands to apply, the same arithmetic as the scalar limiter.
-    """
-    v = np.clip(v, -spec.v_max, spec.v_max)
-    omega = np.clip(omega, -spec.omega_max, spec.omega_max)
-    half = 0.5 * spec.track
-    left = (v - omega * half) / spec.wheel_radius
-    right = (v + omega * half) / spec.wheel_radius
-    peak = np.maximum(np.abs(left), np.abs(right))
-    over = peak > spec.max_wheel_speed
-    wheel_scale = np.where(over, spec.max_wheel_speed / np.where(over, peak, 1.0), 1.0)
-    v = np.where(over, v * wheel_scale, v)
-    omega = np.where(over, omega * wheel_scale, omega)
-    dv, dw = v - last_v, omega - last_omega
-    reach_v, reach_w = spec.a_max * dt, spec.alpha_max * dt
-    abs_dv, abs_dw = np.abs(dv), np.abs(dw)
-    scale = np.where(abs_dv > reach_v, reach_v / np.where(abs_dv > 0.0, abs_dv, 1.0), 1.0)
-    turn = abs_dw * scale > reach_w
-    scale = np.where(turn, reach_w / np.where(abs_dw > 0.0, abs_dw, 1.0), scale)
-    full = scale == 1.0
-    return np.where(full, v, last_v + scale * dv), np.where(full, omega, last_omega + scale * dw)

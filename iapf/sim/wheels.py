@@ -18,7 +18,9 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
+from iapf.core.numerics import SCALAR, Ops
 from iapf.world.robot import RobotSpec
 
 
@@ -58,17 +60,29 @@ class WheelMapper:
         self.half_track = 0.5 * self.track
         self.max_speed = float(spec.max_wheel_speed)
 
+    def speeds(self, v: Any, omega: Any, ops: Ops = SCALAR) -> tuple[Any, Any, Any]:
+        """Wheel speeds ``(left, right)`` [rad/s] for ``v`` [m/s], ``omega`` [rad/s], and the
+        factor in (0, 1] that brings the faster wheel to ``max_wheel_speed`` (1 when it is
+        within it); on floats (``ops=SCALAR``) or arrays (``ops=ARRAY``) alike.
+
+        This is the one place the mapping and its limit are written: :meth:`to_wheels`
+        and the command limits (:mod:`iapf.sim.limits`) both use it.
+        """
+        left = (v - omega * self.half_track) / self.radius
+        right = (v + omega * self.half_track) / self.radius
+        peak = ops.maximum(ops.abs(left), ops.abs(right))
+        over = peak > self.max_speed
+        scale = ops.where(over, self.max_speed / ops.where(over, peak, 1.0), 1.0)
+        return left, right, scale
+
     def to_wheels(self, v: float, omega: float) -> WheelSpeeds:
         """Wheel speeds [rad/s] for linear speed ``v`` [m/s] and turn rate ``omega`` [rad/s].
 
         Saturates at ``max_wheel_speed`` by scaling both wheels alike, keeping the
         curvature ω/v. Non-finite input gives non-finite output (the plant reports it).
         """
-        left = (v - omega * self.half_track) / self.radius
-        right = (v + omega * self.half_track) / self.radius
-        peak = max(abs(left), abs(right))
-        if peak > self.max_speed:
-            scale = self.max_speed / peak
+        left, right, scale = self.speeds(v, omega)
+        if scale < 1.0:
             return WheelSpeeds(left * scale, right * scale, scale)
         return WheelSpeeds(left, right)
 
