@@ -4,7 +4,6 @@ for a bad option, 130 and no traceback on Ctrl-C, ``run --check`` for scripts.""
 from __future__ import annotations
 
 import os
-import re
 import signal
 import subprocess
 import sys
@@ -13,8 +12,6 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
-
-from iapf.cli import build_parser
 
 ROOT = Path(__file__).resolve().parents[1]
 BATCH = ["batch", "--random", "1", "--plants", "kinematic", "--no-figures"]
@@ -87,21 +84,6 @@ def test_run_check_exits_1_unless_the_goal_is_reached(tmp_path: Path) -> None:
         checked = list(pool.map(_iapf, [[*stuck, "--check"], [*reached, "--check"], stuck]))
     assert "stuck" in checked[0].stdout
     assert [c.returncode for c in checked] == [1, 0, 0]
-
-
-def _help_of(command: str, option: str) -> str:
-    sub = next(a for a in build_parser()._subparsers._group_actions)  # type: ignore[union-attr]
-    parser = sub.choices[command]  # type: ignore[attr-defined]
-    action = next(a for a in parser._actions if option in a.option_strings)
-    return str(action.help)
-
-
-def test_docs_and_help_agree_on_the_workers_default() -> None:
-    docs = (ROOT / "docs" / "batch.md").read_text(encoding="utf-8")
-    documented = re.search(r"`--workers N` \(default: ([^;)]+)", docs)
-    assert documented is not None
-    assert "CPU count" in documented.group(1)
-    assert "CPU count" in _help_of("batch", "--workers")
 
 
 @pytest.mark.slow

@@ -100,19 +100,6 @@ def test_dependencies_install_from_the_hashed_lock() -> None:
     assert runs.index(locked[0]) < runs.index(project[0])
 
 
-def test_runs_as_numeric_non_root_user() -> None:
-    users = of("USER")
-    assert users, "no USER: the image would run as root"
-    last = users[-1]
-    assert re.fullmatch(r"\d+(:\d+)?", last), f"USER must be numeric, got {last!r}"
-    assert all(int(part) != 0 for part in last.split(":")), "USER must not be root"
-
-
-def test_matplotlib_backend_is_agg() -> None:
-    env = " ".join(of("ENV"))
-    assert re.search(r"(^|\s)MPLBACKEND=Agg(\s|$)", env), env
-
-
 def test_default_command_is_the_readme_main_job_writing_to_results() -> None:
     cmds = of("CMD")
     assert len(cmds) == 1

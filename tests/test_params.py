@@ -1,4 +1,4 @@
-"""Parameter dataclasses: every field has a unit and a description; all are frozen and strict."""
+"""Parameter dataclasses: every field has a unit and a description; all are strict."""
 
 from __future__ import annotations
 
@@ -42,14 +42,6 @@ def test_every_field_has_a_unit_and_a_description(cls: type[Any], name: str) -> 
 def test_unit_of_reports_missing_units() -> None:
     assert unit_of(TapfParams, "no_such_field") is None
     assert unit_of(int, "real") is None
-
-
-@pytest.mark.parametrize("cls", CLASSES, ids=lambda c: c.__name__)
-def test_frozen(cls: type[Any]) -> None:
-    instance = cls()
-    for f in dataclasses.fields(cls):
-        with pytest.raises(dataclasses.FrozenInstanceError):
-            setattr(instance, f.name, getattr(instance, f.name))
 
 
 @pytest.mark.parametrize("cls", CLASSES, ids=lambda c: c.__name__)

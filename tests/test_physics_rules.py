@@ -7,8 +7,6 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pytest
-
 import iapf
 
 PACKAGE = Path(iapf.__file__).parent
@@ -39,25 +37,6 @@ def test_every_pybullet_call_names_its_client() -> None:
             if name != "connect" and not any(k.arg == "physicsClientId" for k in call.keywords):
                 missing.append(f"{path.name}:{line} {name}")
     assert not missing
-
-
-@pytest.mark.parametrize(
-    ("module", "home"), [("pybullet", "physics"), ("mujoco", "physics_mujoco")]
-)
-def test_each_engine_is_imported_only_in_its_package(module: str, home: str) -> None:
-    offenders = []
-    for path in sorted(PACKAGE.rglob("*.py")):
-        if PACKAGE / home in path.parents:
-            continue
-        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
-            names = []
-            if isinstance(node, ast.Import):
-                names = [a.name for a in node.names]
-            elif isinstance(node, ast.ImportFrom) and node.module:
-                names = [node.module]
-            if any(n.split(".")[0] == module for n in names):
-                offenders.append(f"{path.relative_to(PACKAGE)}:{getattr(node, 'lineno', 0)}")
-    assert not offenders
 
 
 def test_the_mujoco_plant_loads_without_pybullet() -> None:

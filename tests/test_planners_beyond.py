@@ -204,18 +204,24 @@ def make_planner(
     return IapfPlanner(iapf, "working", sizes)
 
 
-def test_obstacle_size_is_off_by_default_and_changes_the_field_when_on() -> None:
-    sizes = [0.7, 0.7]
-    obstacles = [(5.0, 6.5), (5.0, 3.5)]
-    at = (4.0, 5.3)
+def test_obstacle_size_is_off_by_default_and_repels_from_the_surface_when_on() -> None:
+    """Off, radii are ignored; on, the obstacle repels from its surface, 0.7 m nearer
+    than its centre: harder than the centre-only field at the same point."""
+    at, goal, obstacle = (2.7, 5.2), (10.0, 5.0), [(5.0, 5.0)]
     for name in ("tapf", "iapf"):
-        plain = make_planner(name).force_at(*at, (10.0, 5.0), obstacles)
-        ignored = make_planner(name, sizes=sizes).force_at(*at, (10.0, 5.0), obstacles)
+        free = make_planner(name).force_at(*at, goal, [])
+        plain = make_planner(name).force_at(*at, goal, obstacle)
+        ignored = make_planner(name, sizes=[0.7]).force_at(*at, goal, obstacle)
         sized = make_planner(
-            name, TapfParams(obstacle_size=True), IapfParams(obstacle_size=True), sizes
-        ).force_at(*at, (10.0, 5.0), obstacles)
+            name, TapfParams(obstacle_size=True), IapfParams(obstacle_size=True), [0.7]
+        ).force_at(*at, goal, obstacle)
         assert ignored == plain
-        assert sized != plain
+        assert sized[0] < plain[0] <= free[0]  # pushed back from the obstacle ahead
+        assert sized[0] < 0.0 < free[0]
+    # TAPF's centre-only field does not reach 2.3 m (r = 2 m); its surface, 1.6 m away, does.
+    assert make_planner("tapf").force_at(*at, goal, obstacle) == make_planner("tapf").force_at(
+        *at, goal, []
+    )
 
 
 def test_sized_tapf_keeps_off_a_big_obstacle_that_centre_tapf_hits() -> None:
