@@ -19,6 +19,8 @@ from __future__ import annotations
 import argparse
 import functools
 
+import numpy as np
+
 from iapf.analysis.agreement import Branches, Judged, judge
 from iapf.analysis.ties import tie_probe
 from iapf.jobs.envelope_grid import ENVS, vary
@@ -36,8 +38,6 @@ def _probe(scenario: Scenario, planner: str, ideal: RunResult) -> Branches:
 
 def _side(xy: object, start: tuple[float, float], goal: tuple[float, float]) -> str:
     """``left`` or ``right`` of the start-goal line: where the path strayed furthest."""
-    import numpy as np
-
     path = np.asarray(xy, dtype=float)
     (sx, sy), (gx, gy) = start, goal
     cross = (gx - sx) * (path[:, 1] - sy) - (gy - sy) * (path[:, 0] - sx)
