@@ -27,10 +27,7 @@ from typing import ClassVar
 
 from pydantic.dataclasses import dataclass
 
-from iapf.core.control import Command
-from iapf.core.params import STRICT, param
-from iapf.core.planning import ObstacleView, Output, Pose
-from iapf.world.scenario import Scenario
+from iapf.api import STRICT, Command, ObstacleView, Output, Pose, Scenario, param
 
 NAME = "heading-guard"
 
