@@ -14,7 +14,14 @@ from iapf.batch.errors import BatchError, PlantUnavailableError
 from iapf.batch.scenes import SceneConfig, generate_scenes
 from iapf.batch.spec import RunSpec
 from iapf.batch.sweep import SweepAxis, expand
-from iapf.sim.registry import PLANTS, RegistryError, planner_names, plant_names
+from iapf.sim.registry import (
+    PAIR_PLANTS,
+    PAPER_PLANNERS,
+    PLANTS,
+    RegistryError,
+    planner_names,
+    plant_names,
+)
 from iapf.world.caps import MAX_RUNS
 from iapf.world.scenario import Scenario, load_scenario
 
@@ -45,8 +52,8 @@ class BatchPlan:
     random: int = 0
     seed: int = 0
     scene: SceneConfig = field(default_factory=SceneConfig)
-    planners: tuple[str, ...] = ("tapf", "iapf")
-    plants: tuple[str, ...] = ("kinematic", "bullet")
+    planners: tuple[str, ...] = PAPER_PLANNERS
+    plants: tuple[str, ...] = PAIR_PLANTS
     sweep: tuple[SweepAxis, ...] = ()
 
     def __post_init__(self) -> None:

@@ -22,6 +22,7 @@ from iapf.cli._common import add_force, interrupted
 from iapf.cli._progress import with_progress
 from iapf.jobs.batch import batch, batch_plan
 from iapf.jobs.config import BatchConfig, JobConfigError, make_config
+from iapf.sim.registry import PAIR_PLANTS, PAPER_PLANNERS
 
 
 def _names(text: str) -> tuple[str, ...]:
@@ -111,14 +112,14 @@ def register(sub: Any) -> None:
     runs.add_argument(
         "--planners",
         type=_names,
-        default=("tapf", "iapf"),
-        help="comma-separated (default tapf,iapf)",
+        default=PAPER_PLANNERS,
+        help=f"comma-separated (default {','.join(PAPER_PLANNERS)})",
     )
     runs.add_argument(
         "--plants",
         type=_names,
-        default=("kinematic", "bullet"),
-        help="comma-separated (default kinematic,bullet)",
+        default=PAIR_PLANTS,
+        help=f"comma-separated (default {','.join(PAIR_PLANTS)})",
     )
     runs.add_argument(
         "--workers",

@@ -20,7 +20,7 @@ from iapf.cli._common import add_force, interrupted, name_list
 from iapf.cli._progress import with_progress
 from iapf.jobs.config import StudyJobConfig, make_config
 from iapf.jobs.study import study
-from iapf.sim.registry import planner_names, plant_names
+from iapf.sim.registry import PAIR_PLANTS, planner_names, plant_names
 
 
 def register(sub: Any) -> None:
@@ -53,8 +53,8 @@ def register(sub: Any) -> None:
     p.add_argument(
         "--plants",
         type=name_list(plant_names()),
-        default=("kinematic", "bullet"),
-        help="comma-separated (default: kinematic,bullet)",
+        default=PAIR_PLANTS,
+        help=f"comma-separated (default: {','.join(PAIR_PLANTS)})",
     )
     p.add_argument("--workers", type=int, default=None, help="processes (0: in this process)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")

@@ -33,8 +33,8 @@ from iapf.world.scenario import bundled_scenarios
 
 _CONFIG: Final = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
-DEFAULT_PLANNERS: Final = ("tapf", "iapf", "iapf-literal")
-DEFAULT_PLANTS: Final = ("kinematic", "bullet", "mujoco")
+DEFAULT_PLANNERS: Final = registry.EVALUATE_PLANNERS
+DEFAULT_PLANTS: Final = registry.ALL_PLANTS
 
 
 class JobConfigError(IapfError):
@@ -146,8 +146,8 @@ class BatchConfig(_PlannersAndPlants):
     sweep: tuple[str, ...] = Field(
         (), max_length=MAX_SWEEP_VALUES, description="parameter axes, NAME=V1,V2,..."
     )
-    planners: tuple[str, ...] = Field(("tapf", "iapf"), description="planner names")
-    plants: tuple[str, ...] = Field(("kinematic", "bullet"), description="plant names")
+    planners: tuple[str, ...] = Field(registry.PAPER_PLANNERS, description="planner names")
+    plants: tuple[str, ...] = Field(registry.PAIR_PLANTS, description="plant names")
     figures: bool = Field(True, description="write the figures")
 
 
@@ -176,7 +176,7 @@ class StudyJobConfig(_PlannersAndPlants):
         description="most obstacles (inclusive)",
     )
     planners: tuple[str, ...] = Field(default_factory=planner_names, description="planner names")
-    plants: tuple[str, ...] = Field(("kinematic", "bullet"), description="plant names")
+    plants: tuple[str, ...] = Field(registry.PAIR_PLANTS, description="plant names")
 
 
 class EnvelopeConfig(BaseModel):

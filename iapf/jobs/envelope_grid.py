@@ -27,6 +27,7 @@ from typing import Final
 
 from iapf.batch.spec import RunSpec
 from iapf.core.errors import IapfError
+from iapf.sim.registry import ALL_PLANTS
 from iapf.world.scenario import Scenario, resolve_scenario
 
 #: Axis name -> swept values around the default (the default itself is run once).
@@ -44,7 +45,7 @@ AXES: Final[dict[str, tuple[float, ...]]] = {
 GRID: Final = ("payload_kg", "a_max_mps2")
 ENVS: Final = ("EN1", "EN2", "EN3", "EN4", "EN5", "EN6")
 PLANNERS: Final = ("iapf", "tapf")
-PLANTS: Final = ("kinematic", "bullet", "mujoco")
+PLANTS: Final = ALL_PLANTS
 #: Pairs judged, (reference plant, other plant).
 PAIRS: Final = (("kinematic", "bullet"), ("kinematic", "mujoco"), ("bullet", "mujoco"))
 #: The default setting's label.

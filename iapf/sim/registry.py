@@ -73,6 +73,18 @@ BUILTIN_PLANTS: Final[Mapping[str, str]] = MappingProxyType(
     }
 )
 
+#: The default lists of names, each written once; jobs and the command line read them here.
+#: The plant every physics run is compared with (the ideal unicycle).
+IDEAL_PLANT: Final = "kinematic"
+#: Every built-in plant, the ideal first (``evaluate``'s and ``barn``'s default).
+ALL_PLANTS: Final = tuple(BUILTIN_PLANTS)
+#: The ideal and the default physics plant (``batch``'s and ``study``'s default).
+PAIR_PLANTS: Final = (IDEAL_PLANT, "bullet")
+#: The paper's two planners (``batch``'s default).
+PAPER_PLANNERS: Final = ("tapf", "iapf")
+#: The paper's planners and IAPF exactly as printed (``evaluate``'s default).
+EVALUATE_PLANNERS: Final = (*PAPER_PLANNERS, "iapf-literal")
+
 _BUILT_IN: Final = "built in"
 _TARGET = re.compile(r"[A-Za-z_][\w.]*:[A-Za-z_][\w.]*")
 
