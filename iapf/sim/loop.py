@@ -16,7 +16,7 @@ from iapf.core.numerics import SCALAR
 from iapf.core.planning import CommandPlanner, ForcePlanner, Planner, Pose
 from iapf.sim.laser_sight import LaserSight
 from iapf.sim.metrics import Metrics, compute_metrics
-from iapf.sim.plant import Plant
+from iapf.sim.plant import Plant, ReportingPlant
 from iapf.sim.registry import make_planner
 from iapf.sim.scanning import scanning
 from iapf.sim.termination import (
@@ -199,8 +199,7 @@ def _one_line(exc: BaseException) -> str:
 
 def _plant_extras(plant: Plant) -> dict[str, float]:
     """The plant's per-run figures (reversals, slip, ...) when it reports any."""
-    report = getattr(plant, "extras", None)
-    return dict(report()) if callable(report) else {}
+    return dict(plant.extras()) if isinstance(plant, ReportingPlant) else {}
 
 
 def _saturated(command: tuple[float, float], ctrl: ControllerParams) -> tuple[float, float]:

@@ -1,4 +1,4 @@
-"""The plant contract shared by the ideal unicycle and the PyBullet robot.
+"""The plant contract shared by the ideal unicycle and the physics robots (Bullet, MuJoCo).
 
 A plant is reset to a scenario, then stepped by one control period at a time with a
 :class:`~iapf.core.control.Command`; after each step it reports a :class:`State`. The one
@@ -9,7 +9,8 @@ contract, so an ideal run and a physics run differ only in the plant.
 from __future__ import annotations
 
 import math
-from typing import NamedTuple, Protocol
+from collections.abc import Mapping
+from typing import NamedTuple, Protocol, runtime_checkable
 
 from iapf.core.control import Command
 from iapf.core.footprint import Footprint
@@ -83,6 +84,20 @@ class Plant(Protocol):
 
     def close(self) -> None:
         """Release any resources (a physics client, say)."""
+        ...
+
+
+@runtime_checkable
+class ReportingPlant(Plant, Protocol):
+    """A plant with figures of its own for the run record (an optional capability).
+
+    The loop copies :meth:`extras` into the run's record after the last step, one
+    column per name (the physics plants report reversals, slip, tilt and torque
+    saturation).
+    """
+
+    def extras(self) -> Mapping[str, float]:
+        """The run's figures so far, by name [units in each name]."""
         ...
 
 
