@@ -147,9 +147,12 @@ def test_pool_blames_only_the_dead_workers_task(tmp_path: Path) -> None:
 def test_pool_kills_a_task_past_its_time_limit() -> None:
     pool = WorkerPool(1, task_timeout=0.5)
     try:
+        # Built-ins only: a task naming a function of this module would make the new
+        # worker import the test module first, which a loaded machine can stretch past
+        # the 0.5 s limit.
         with pytest.raises(TaskTimeoutError, match=r"0\.5 s"):
-            pool.submit(_sleep, 30.0).result(timeout=60)
-        assert pool.submit(_sleep, 0.0).result(timeout=60) > 0  # a new worker took over
+            pool.submit(time.sleep, 30.0).result(timeout=60)
+        assert pool.submit(os.getpid).result(timeout=60) > 0  # a new worker took over
         assert pool.replaced == 1
     finally:
         pool.shutdown()

@@ -21,11 +21,13 @@ def _spin(_: int) -> None:
 
 
 def test_the_clocks_own_cost_is_not_counted_as_steps() -> None:
-    cpu, _, actuated = time_replay(RUNS, _nothing, _nothing)
-    # Unsubtracted, 20,000 timed windows cost ~12 ms of CPU here (0.6 µs each). (Wall
-    # time is not asserted: a preemption inside one window would show in it.)
-    assert cpu < 2e-3
-    assert actuated < 2e-3
+    # Unsubtracted, 20,000 timed windows cost ~12 ms of CPU on a quiet machine (0.6 µs
+    # each); subtracted, what is left is the noise between two such loops, which a loaded
+    # machine raises: the best of three replays is judged. (Wall time is not asserted: a
+    # preemption inside one window would show in it.)
+    replays = [time_replay(RUNS, _nothing, _nothing) for _ in range(3)]
+    assert min(cpu for cpu, _, _ in replays) < 2e-3
+    assert min(actuated for _, _, actuated in replays) < 2e-3
 
 
 def test_real_work_inside_the_step_is_counted() -> None:
