@@ -34,8 +34,8 @@ from iapf.world.scenario import bundled_scenarios
 
 _CONFIG: Final = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
-DEFAULT_PLANNERS: Final = ("tapf", "iapf", "iapf-literal")
-DEFAULT_PLANTS: Final = ("kinematic", "bullet", "mujoco")
+DEFAULT_PLANNERS: Final = registry.EVALUATE_PLANNERS
+DEFAULT_PLANTS: Final = registry.ALL_PLANTS
 
 
 class JobConfigError(IapfError):
@@ -167,8 +167,8 @@ class BatchConfig(_PlannersAndPlants, _Sensings):
     sweep: tuple[str, ...] = Field(
         (), max_length=MAX_SWEEP_VALUES, description="parameter axes, NAME=V1,V2,..."
     )
-    planners: tuple[str, ...] = Field(("tapf", "iapf"), description="planner names")
-    plants: tuple[str, ...] = Field(("kinematic", "bullet"), description="plant names")
+    planners: tuple[str, ...] = Field(registry.PAPER_PLANNERS, description="planner names")
+    plants: tuple[str, ...] = Field(registry.PAIR_PLANTS, description="plant names")
     figures: bool = Field(True, description="write the figures")
 
 
@@ -197,7 +197,7 @@ class StudyJobConfig(_PlannersAndPlants, _Sensings):
         description="most obstacles (inclusive)",
     )
     planners: tuple[str, ...] = Field(default_factory=planner_names, description="planner names")
-    plants: tuple[str, ...] = Field(("kinematic", "bullet"), description="plant names")
+    plants: tuple[str, ...] = Field(registry.PAIR_PLANTS, description="plant names")
 
 
 class EnvelopeConfig(BaseModel):
