@@ -89,3 +89,17 @@ def test_study_refuses_an_unknown_planner(capsys: pytest.CaptureFixture[str]) ->
     with pytest.raises(SystemExit) as exc:
         main(["study", "--out", "x", "--planners", "nope"])
     assert exc.value.code == 2
+
+
+def test_study_under_truth_and_lidar_keeps_them_apart(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "study"
+    args = ["study", "--out", str(out), "--scenes-per-count", "1", "--max-obstacles", "1"]
+    args += ["--plants", "kinematic", "--planners", "iapf-robust", "--workers", "0"]
+    assert main([*args, "--sensing", "truth,lidar"]) == 0
+    table = capsys.readouterr().out
+    assert "| iapf-robust | kinematic | 1 |" in table
+    assert "| iapf-robust (lidar) | kinematic | 1 |" in table
+    rows = list(csv.DictReader((out / "study.csv").open()))
+    assert sorted(r["sensing"] for r in rows) == ["lidar", "truth"]

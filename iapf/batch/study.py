@@ -26,7 +26,7 @@ import numpy as np
 from pydantic.dataclasses import dataclass as pdataclass
 
 from iapf.batch.scenes import SceneConfig, generate_scenes, occupancy_grid
-from iapf.batch.spec import RunSpec
+from iapf.batch.spec import RunSpec, sensing_of
 from iapf.batch.summary import group_by, wilson_interval
 from iapf.core.errors import IapfError
 from iapf.core.outfile import open_output, write_output
@@ -207,6 +207,7 @@ class StudyRow:
     time_to_goal_median_s: float
     path_ratio_median: float
     path_ratio_p90: float
+    sensing: str = "truth"
 
 
 def _median(values: Sequence[float], q: float = 0.5) -> float:
@@ -217,7 +218,8 @@ def _median(values: Sequence[float], q: float = 0.5) -> float:
 def study_table(rows: Sequence[dict[str, Any]], shortest: dict[str, float]) -> list[StudyRow]:
     """The study's rows from the store's rows and each scene's shortest path [m]."""
     out = []
-    for (planner, plant), group in group_by(rows, lambda r: (r["planner"], r["plant"])).items():
+    groups = group_by(rows, lambda r: (r["planner"], r["plant"], sensing_of(r)))
+    for (planner, plant, sensing), group in groups.items():
         done = [r for r in group if r["status"] == "done"]
         n = len(group)  # a failed run (an exception) counts as not reached
         wins = sum(bool(r["reached"]) for r in done)
@@ -238,22 +240,24 @@ def study_table(rows: Sequence[dict[str, Any]], shortest: dict[str, float]) -> l
                 time_to_goal_median_s=_median([r["time_to_goal_s"] for r in reached]),
                 path_ratio_median=_median(ratios),
                 path_ratio_p90=_median(ratios, 0.9),
+                sensing=sensing,
             )
         )
     return out
 
 
 def success_by_count(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
-    """Success per planner x plant x obstacle count, with Wilson intervals."""
+    """Success per planner x plant x sensing x obstacle count, with Wilson intervals."""
     out = []
-    key = group_by(rows, lambda r: (r["planner"], r["plant"], int(r["n_obstacles"])))
-    for (planner, plant, count), group in sorted(key.items()):
+    key = group_by(rows, lambda r: (r["planner"], r["plant"], sensing_of(r), int(r["n_obstacles"])))
+    for (planner, plant, sensing, count), group in sorted(key.items()):
         wins = sum(bool(r["reached"]) for r in group if r["status"] == "done")
         low, high = wilson_interval(wins, len(group))
         out.append(
             {
                 "planner": planner,
                 "plant": plant,
+                "sensing": sensing,
                 "obstacles": count,
                 "runs": len(group),
                 "successes": wins,
@@ -271,9 +275,10 @@ def markdown_table(table: Sequence[StudyRow]) -> str:
         "| time to goal (median) | path / shortest (median, p90) |",
         "|---|---|---:|---:|---:|---|---:|---:|---|",
     ]
-    for r in sorted(table, key=lambda r: (r.plant, -r.success_rate, r.planner)):
+    for r in sorted(table, key=lambda r: (r.plant, -r.success_rate, r.planner, r.sensing)):
+        name = r.planner if r.sensing == "truth" else f"{r.planner} ({r.sensing})"
         lines.append(
-            f"| {r.planner} | {r.plant} | {r.runs} | {r.failed} | {r.success_rate:.3f} | "
+            f"| {name} | {r.plant} | {r.runs} | {r.failed} | {r.success_rate:.3f} | "
             f"{r.ci95_low:.3f}-{r.ci95_high:.3f} | {r.collision_rate:.3f} | "
             f"{r.time_to_goal_median_s:.1f} s | {r.path_ratio_median:.3f}, {r.path_ratio_p90:.3f} |"
         )
