@@ -14,8 +14,11 @@ obstacles for pairs) and repairs each of those points:
 2. **Deflection away from the obstacle.** Near an obstacle that blocks the way to the
    goal a tangential push turns the robot toward the side the obstacle is *not* on
    (the side of the smaller turn, judged on the whole cluster); on the exact line the
-   tie goes to the right. The side is kept while the robot stays inside the
-   cluster's influence and the cluster keeps its members, so it cannot chatter.
+   tie goes to the right. An obstacle moving across the goal direction is judged
+   where it will be once the robot has outrun it, so a fast or deep crossing is
+   passed behind, on the side its motion leaves. The side is kept while
+   the robot stays inside the cluster's influence and the cluster keeps its members,
+   so it cannot chatter.
 3. **Virtual obstacles only for gaps the robot cannot pass.** Obstacles whose inflated
    discs touch form a cluster: the deflection goes round the cluster as a whole, and
    no cone is ever placed over free space or the goal.
@@ -104,7 +107,11 @@ class RobustPlanner:
         )
         self.footprint = footprint
         self.controller = controller
-        self.escape = Escape(self.params)
+        # How far the robot travels over the sweep's horizon: the scale a moving
+        # obstacle's sweep across the goal direction is judged against (blocking_side).
+        h = self.params.sweep_horizon
+        self.reach = self.shield.motion.v_max * h if h > 0.0 else math.inf
+        self.escape = Escape(self.params, self.reach)
         self._sides: dict[frozenset[int], int] = {}
         self._geometry: Geometry | None = None
         self._geometry_key: object = None
@@ -159,7 +166,7 @@ class RobustPlanner:
             label = geo.cluster[k]
             group = geo.members(label)
             if group not in self._sides:
-                self._sides[group] = blocking_side(x, y, goal, geo, label)
+                self._sides[group] = blocking_side(x, y, goal, geo, label, self.reach)
             side = self._sides[group]
             ahead = -(nx * gx + ny * gy) / max(rho, 1e-9)  # > 0: obstacle toward the goal
             if side != 0 and ahead > -0.2:

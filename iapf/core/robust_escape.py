@@ -18,30 +18,76 @@ from iapf.core.planning import Pose
 TIE = 1e-9
 
 
-def blocking_side(x: float, y: float, goal: tuple[float, float], geo: Geometry, label: int) -> int:
+def blocking_side(
+    x: float,
+    y: float,
+    goal: tuple[float, float],
+    geo: Geometry,
+    label: int,
+    reach: float = math.inf,
+) -> int:
     """Which way to pass cluster ``label`` from (x, y) toward ``goal``.
 
     The cluster's inflated members span an angle seen from the robot; if that span
     covers the goal direction, the robot passes on the side needing the smaller turn,
     which is the side the cluster is not on. A tie (the goal direction through the
     middle of the span, e.g. an obstacle on the exact start-goal line) goes right.
+
+    A member moving across the goal direction is judged where it will be once the
+    robot could get past it: the end of its capsule that its motion brings across the
+    path recedes as fast as it moves, so a robot passing in front of it has to outrun
+    it. ``reach`` [m] is how far the robot travels over the sweep's horizon, so a
+    member's sweep across the goal direction, divided by ``reach``, is its speed
+    across relative to the robot's, ``q``. The leading end, one inflated radius
+    further on, is moved on to where a robot driving straight at it at full speed
+    would meet it (the intercept of a point moving at ``q`` times the robot's speed).
+    At ``q >= 1`` it is never met and the member is passed behind, on the side its
+    motion leaves. With ``reach`` infinite (the default) every member is taken as it
+    is swept.
     """
     heading = math.atan2(goal[1] - y, goal[0] - x)
+    ux, uy = math.cos(heading), math.sin(heading)
     left, right = -math.inf, math.inf
-    for k, lab in enumerate(geo.cluster):
-        if lab != label:
-            continue
-        for cx, cy in geo.ends(k):  # a capsule spans at least what its two ends span
-            dist = math.hypot(cx - x, cy - y)
-            phi = wrap_angle(math.atan2(cy - y, cx - x) - heading)
+    outrun: set[int] = set()  # +1 / -1: a member crossing leftward / rightward too fast
+    for k in sorted(geo.members(label)):
+        (cx, cy), (ex, ey) = geo.ends(k)  # a capsule spans at least what its ends span
+        across = ux * (ey - cy) - uy * (ex - cx)  # its sweep across, > 0 toward the left
+        q = abs(across) / reach
+        if q >= 1.0:
+            outrun.add(1 if across > 0.0 else -1)
+        elif across != 0.0:
+            sign = 1.0 if across > 0.0 else -1.0
+            wx, wy = -uy * sign, ux * sign  # the direction it moves across
+            ahead = q * _meeting_travel(ex - x, ey - y, wx, wy, geo.inflated[k], q)
+            ex, ey = ex + wx * ahead, ey + wy * ahead
+        for px, py in ((cx, cy), (ex, ey)):
+            dist = math.hypot(px - x, py - y)
+            phi = wrap_angle(math.atan2(py - y, px - x) - heading)
             half = math.asin(min(1.0, geo.inflated[k] / max(dist, 1e-9)))
             left = max(left, phi + half)
             right = min(right, phi - half)
     if right > 0.0 or left < 0.0:
         return 0
+    if len(outrun) == 1:
+        return outrun.pop()  # moving left: pass on its right, behind it
     if abs(left + right) <= TIE:
         return 1
     return 1 if left > -right else -1
+
+
+def _meeting_travel(px: float, py: float, wx: float, wy: float, inflated: float, q: float) -> float:
+    """How far [m] a robot at the origin, driving straight at full speed, travels to meet
+    the point one ``inflated`` radius beyond (px, py) along the unit direction (wx, wy),
+    which that point moves along at ``q`` (< 1) times the robot's speed.
+
+    The meeting after travel ``s`` solves ``|p + q s w| = s``, i.e.
+    ``(1 - q²) s² - 2 q (p·w) s - |p|² = 0``; its positive root.
+    """
+    mx, my = px + wx * inflated, py + wy * inflated
+    toward = q * (mx * wx + my * wy)
+    return (toward + math.sqrt(toward * toward + (1.0 - q * q) * (mx * mx + my * my))) / (
+        1.0 - q * q
+    )
 
 
 class Mode(enum.Enum):
@@ -61,8 +107,9 @@ class Escape:
     that hand, until it is ``params.exit_gain`` closer to the goal than at the stall.
     """
 
-    def __init__(self, params: Any) -> None:
+    def __init__(self, params: Any, reach: float = math.inf) -> None:
         self.params = params
+        self.reach = reach  # [m], as blocking_side takes it
         self.mode = Mode.FIELD
         self.best = math.inf
         self.since = 0.0
@@ -118,7 +165,9 @@ class Escape:
         candidates = geo.near(pose.x, pose.y) or range(len(geo.centres))
         self.wall = min(candidates, key=lambda k: geo.clearance(k, pose.x, pose.y))
         label = geo.cluster[self.wall]
-        side = sides.get(geo.members(label)) or blocking_side(pose.x, pose.y, goal, geo, label)
+        side = sides.get(geo.members(label)) or blocking_side(
+            pose.x, pose.y, goal, geo, label, self.reach
+        )
         self.hand = side if side != 0 else 1
 
     def _follow(self, x: float, y: float, geo: Geometry) -> tuple[float, float]:
