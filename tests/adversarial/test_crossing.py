@@ -13,10 +13,13 @@ from __future__ import annotations
 
 import json
 import math
+import tempfile
 from pathlib import Path
 from typing import Any
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from iapf.cli import main
 from iapf.core.clearance import build_geometry
@@ -33,8 +36,11 @@ CROSSING = ROOT / "scenarios" / "extra" / "crossing.yaml"
 EARLY, ON_TIME, LATE = 6.0, 10.0, 14.0
 
 
-def crossing_yaml(speed: float, upward: bool, arrival: float) -> str:
-    """The scene: the obstacle's centre on the start-goal line at x = 5 after ``arrival``."""
+def crossing_yaml(
+    speed: float, upward: bool, arrival: float, at: float = 5.0, radius: float = 0.5
+) -> str:
+    """The scene: the obstacle's centre on the start-goal line at x = ``at`` after
+    ``arrival`` seconds."""
     sign = 1.0 if upward else -1.0
     y0 = 5.0 - sign * speed * arrival
     return (
@@ -42,7 +48,7 @@ def crossing_yaml(speed: float, upward: bool, arrival: float) -> str:
         "start: {x: 0.0, y: 5.0, theta: 0.0}\n"
         "goal: {x: 10.0, y: 5.0}\n"
         "obstacles:\n"
-        f"  - {{centre: [5.0, {y0!r}], radius: 0.5, velocity: [0.0, {sign * speed!r}]}}\n"
+        f"  - {{centre: [{at!r}, {y0!r}], radius: {radius!r}, velocity: [0.0, {sign * speed!r}]}}\n"
         "robot: diffbot\n"
     )
 
@@ -103,6 +109,29 @@ def test_a_crossing_obstacle_is_passed_at_any_slow_speed_side_and_timing(
     scene = tmp_path / "crossing.yaml"
     scene.write_text(crossing_yaml(speed, upward, arrival))
     status, summary = run_robust(tmp_path, scene)
+    assert (status, summary["reason"]) == (0, "reached"), summary["message"]
+    assert not summary["metrics"]["collided"]
+
+
+@pytest.mark.slow
+@settings(max_examples=24)
+@given(
+    speed=st.floats(0.1, 0.5),
+    upward=st.booleans(),
+    lateness=st.floats(-0.5, 0.5),
+    at=st.floats(3.0, 7.0),
+    radius=st.floats(0.3, 0.8),
+)
+def test_any_lone_slow_crossing_is_passed_wherever_and_whenever_it_crosses(
+    speed: float, upward: bool, lateness: float, at: float, radius: float
+) -> None:
+    """Crossing anywhere from x = 3 to 7, radius 0.3-0.8 m, its centre on the line up to
+    half the robot's arrival time (about 2 s a metre) early or late."""
+    arrival = 2.0 * at * (1.0 + lateness)
+    with tempfile.TemporaryDirectory() as folder:
+        scene = Path(folder) / "crossing.yaml"
+        scene.write_text(crossing_yaml(speed, upward, arrival, at, radius))
+        status, summary = run_robust(Path(folder), scene)
     assert (status, summary["reason"]) == (0, "reached"), summary["message"]
     assert not summary["metrics"]["collided"]
 
