@@ -250,3 +250,51 @@ def test_progress_stays_in_its_window_and_is_the_nearest_point_there(
     for t in np.linspace(low, high, 200):
         qx, qy = route.at(float(t))
         assert best <= math.hypot(qx - x, qy - y) + 1e-6
+
+
+def _open_jackal() -> Scenario:
+    """The Jackal on an open field (its route is planned in no time)."""
+    return scenario_from_mapping(
+        {
+            "name": "open",
+            "robot": "jackal",
+            "start": {"x": -2.0, "y": 8.0, "theta": 0.0},
+            "goal": {"x": 8.0, "y": 8.0},
+        }
+    )
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 10_000))
+def test_route_iapf_field_sums_exactly_the_obstacles_within_influence(seed: int) -> None:
+    """The field picks its pushing obstacles with NumPy first; its force must be the sum,
+    in scenario order, over every obstacle within ``influence`` (bit for bit), obstacles
+    just inside and just outside the reach included."""
+    from iapf.core.planning import ObstacleView
+    from iapf.sim.registry import make_planner
+
+    rng = np.random.default_rng(seed)
+    planner = make_planner("route-iapf", _open_jackal())
+    x, y = rng.uniform(-4.0, 0.0), rng.uniform(3.0, 13.0)
+    w, p = planner.tracker.half_width, planner.params
+    angles = rng.uniform(0.0, 2.0 * math.pi, 40)
+    radii = rng.uniform(0.05, 0.1, 40)
+    reach = w + p.influence + rng.choice([-1e-12, 1e-12, -0.05, 0.05, 0.2], 40)
+    centres = tuple(
+        (x + (d + r) * math.cos(a), y + (d + r) * math.sin(a))
+        for d, r, a in zip(reach, radii, angles, strict=True)
+    )
+    view = ObstacleView(centres, tuple(radii.tolist()), ((0.0, 0.0),) * 40)
+    aim = (x + 1.0, y + 2.0)
+    got = planner.field(x, y, aim, view)
+    dist = math.hypot(aim[0] - x, aim[1] - y)
+    fx, fy = (aim[0] - x) / dist, (aim[1] - y) / dist
+    for (cx, cy), r in zip(centres, radii.tolist(), strict=True):
+        centre = math.hypot(x - cx, y - cy)
+        d = centre - r - w
+        if d >= p.influence:
+            continue
+        push = p.repulsion * min(p.influence / max(d, 1e-6) - 1.0, p.push_cap)
+        fx += push * (x - cx) / centre
+        fy += push * (y - cy) / centre
+    assert got == (fx, fy)

@@ -6,6 +6,7 @@ import math
 from typing import ClassVar
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -164,3 +165,59 @@ def test_the_float_roll_out_is_the_array_roll_out(
         pose, np.array([v]), np.array([w]), np.array([row]), MOTION, ShieldParams()
     )
     assert math.isclose(on_floats, float(on_arrays[0]), rel_tol=1e-9, abs_tol=1e-9)
+
+
+BOX = Motion(footprint=0.3328, v_max=2.0, omega_max=4.0, half_length=0.254, half_width=0.215)
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    seed=st.integers(0, 10_000),
+    count=st.integers(1, 12),
+    moving=st.booleans(),
+)
+def test_the_box_rollout_is_the_worst_gap_over_its_samples(
+    seed: int, count: int, moving: bool
+) -> None:
+    """The box roll-out measures every sample's gaps at once; each must be the gap of
+    that sample's pose to the obstacles where they are then, and the result their least."""
+    rng = np.random.default_rng(seed)
+    pose = Pose(*rng.uniform(-1.0, 1.0, 3), rng.uniform(-0.5, 2.0), rng.uniform(-3, 3), 0.0)
+    v, w = rng.uniform(-0.2, 2.0, 7), rng.uniform(-4.0, 4.0, 7)
+    rows = np.column_stack(
+        (
+            rng.uniform(-2.0, 2.0, (count, 2)),
+            rng.uniform(-1.0, 1.0, (count, 2)) * moving,
+            rng.uniform(0.05, 0.3, count),
+        )
+    )
+    params = ShieldParams(horizon=0.6)
+    got = rollout_clearance(pose, v, w, rows, BOX, params)
+    box = BOX.box
+    assert box is not None
+    n = math.ceil(params.horizon / params.step)
+    dt = params.horizon / n
+    for k in range(len(v)):
+        x, y, th, cv, cw, worst = pose.x, pose.y, pose.theta, pose.v, pose.omega, math.inf
+        for i in range(1, n + 1):
+            cv += min(BOX.a_max * dt, max(-BOX.a_max * dt, v[k] - cv))
+            cw += min(BOX.alpha_max * dt, max(-BOX.alpha_max * dt, w[k] - cw))
+            th += cw * dt
+            x += cv * math.cos(th) * dt
+            y += cv * math.sin(th) * dt
+            gaps = box.gaps(x, y, th, rows[:, 0:2] + rows[:, 2:4] * (i * dt), rows[:, 4])
+            worst = min(worst, float(np.min(gaps)))
+        assert got[k] == pytest.approx(worst, abs=1e-12)
+
+
+def test_the_box_gaps_are_kept_for_one_pose_only() -> None:
+    shield = Shield(BOX, ShieldParams())
+    view = _view((1.0, 0.0, 0.1, 0.0, 0.0), (0.0, 1.5, 0.1, 0.0, 0.0))
+    here = shield.box_gaps(Pose(0.0, 0.0, 0.0, 0.0, 0.0, 0.0), view)
+    assert here.tolist() == pytest.approx([1.0 - 0.254 - 0.1, 1.5 - 0.215 - 0.1])
+    turned = shield.box_gaps(Pose(0.0, 0.0, 0.5 * math.pi, 0.0, 0.0, 0.1), view)
+    assert turned.tolist() == pytest.approx([1.0 - 0.215 - 0.1, 1.5 - 0.254 - 0.1])
+    moved = _view((0.5, 0.0, 0.1, 0.0, 0.0), (0.0, 1.5, 0.1, 0.0, 0.0))
+    assert shield.box_gaps(Pose(0.0, 0.0, 0.5 * math.pi, 0.0, 0.0, 0.1), moved)[0] == (
+        pytest.approx(0.5 - 0.215 - 0.1)
+    )

@@ -86,6 +86,11 @@ class RouteFieldParams:
     push_cap: float = param(3.0, "1", "Cap of one obstacle's push", gt=0)
 
 
+#: How much wider [m] than ``influence`` route-iapf's NumPy pre-selection of the pushing
+#: obstacles is (NumPy's and Python's ``hypot`` may differ in the last bit).
+_NEAR_SLACK = 1e-9
+
+
 def half_width(robot: Any) -> float:
     """Half the robot's width [m]: the radius of the largest circle inside its footprint
     (half the box's width, or the circle's radius)."""
@@ -204,7 +209,16 @@ class RouteIapfPlanner:
         fx, fy = ax / dist, ay / dist
         reach = p.influence
         w = self.tracker.half_width
-        for (cx, cy), r in zip(obstacles.centres, obstacles.radii, strict=True):
+        if obstacles.size == 0:
+            return fx, fy
+        # Only an obstacle whose surface is within reach pushes: NumPy finds them (a hair
+        # wide of the test below, for round-off), and they are summed in scenario order,
+        # as over all of them.
+        c, _vel, radii = self.shield.arrays(obstacles)
+        gap = np.hypot(c[:, 0] - x, c[:, 1] - y) - radii - w
+        centres, all_radii = obstacles.centres, obstacles.radii
+        for k in np.flatnonzero(gap < reach + _NEAR_SLACK).tolist():
+            (cx, cy), r = centres[k], all_radii[k]
             dx, dy = x - cx, y - cy
             centre = math.hypot(dx, dy)
             d = centre - r - w
@@ -221,7 +235,11 @@ class RouteIapfPlanner:
         aim = self.tracker.advance(x, y)
         fx, fy = self.field(x, y, aim, obstacles)
         v, omega = polar_law(x, y, pose.theta, fx, fy, goal, self.controller)
-        v = min(v, self.tracker.speed_cap(self.tracker.clearance(x, y, pose.theta, obstacles)))
+        if self.shield.motion.box is not None and obstacles.size:  # the shield's gaps, kept
+            clear = float(np.min(self.shield.box_gaps(pose, obstacles)))
+        else:
+            clear = self.tracker.clearance(x, y, pose.theta, obstacles)
+        v = min(v, self.tracker.speed_cap(clear))
         v = self.tracker.lateral_cap(v, omega)
         return self.shield.filter(pose, Command(v, omega), obstacles)
 

@@ -113,21 +113,31 @@ def rollout_clearance(
     c, vel, r = obstacles[:, 0:2], obstacles[:, 2:4], obstacles[:, 4]
     box = motion.box
     worst = np.full(v.shape, np.inf)
+    poses: list[tuple[FloatArray, FloatArray, FloatArray]] = []
+    dv, dw = motion.a_max * dt, motion.alpha_max * dt
     for i in range(1, n_steps + 1):
-        cv = cv + np.clip(v - cv, -motion.a_max * dt, motion.a_max * dt)
-        cw = cw + np.clip(omega - cw, -motion.alpha_max * dt, motion.alpha_max * dt)
+        # np.clip's own arithmetic, without its per-call cost
+        cv = cv + np.minimum(np.maximum(v - cv, -dv), dv)
+        cw = cw + np.minimum(np.maximum(omega - cw, -dw), dw)
         th = th + cw * dt
         x = x + cv * np.cos(th) * dt
         y = y + cv * np.sin(th) * dt
-        if box is not None:
-            gap = box.gaps(x, y, th, c + vel * (i * dt), r)  # (N, K)
-            worst = np.minimum(worst, gap.min(axis=1))
+        if box is not None:  # all the samples' gaps at once, below
+            poses.append((x, y, th))
             continue
         ox = c[:, 0] + vel[:, 0] * (i * dt)  # (K,)
         oy = c[:, 1] + vel[:, 1] * (i * dt)
         gap = np.hypot(x[:, None] - ox[None, :], y[:, None] - oy[None, :]) - r[None, :]
         worst = np.minimum(worst, gap.min(axis=1))
-    return worst
+    if box is None:
+        return worst
+    # One call for the roll-out's samples (S, N) and the obstacles where each sample
+    # has them, (S, 1, K, 2): the same gaps as sample by sample, at a sixth of the calls.
+    xs, ys, ths = (np.stack(a) for a in zip(*poses, strict=True))
+    at = np.arange(1, n_steps + 1, dtype=float)[:, None, None] * dt
+    gap = box.gaps(xs, ys, ths, (c[None, :, :] + vel[None, :, :] * at)[:, None], r)  # (S, N, K)
+    least: FloatArray = np.minimum(worst, gap.min(axis=(0, 2)))
+    return least
 
 
 class Shield:
@@ -140,6 +150,9 @@ class Shield:
         self._grid = _grid(motion, self.params)
         self._key: object = None
         self._arrays: tuple[FloatArray, FloatArray, FloatArray] | None = None
+        self._gaps_key: object = None
+        self._gaps: FloatArray | None = None
+        self._arrays_of_gaps: FloatArray | None = None
 
     def arrays(self, obstacles: ObstacleView) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Centres (K, 2), velocities (K, 2) and radii (K,) of ``obstacles`` [m, m/s]."""
@@ -153,6 +166,20 @@ class Shield:
             self._key = key
         return self._arrays
 
+    def box_gaps(self, pose: Pose, obstacles: ObstacleView) -> FloatArray:
+        """Gap [m] from the box footprint at ``pose`` to each obstacle now (the motion's
+        box; :meth:`near` needs them, and so does a planner's clearance at the same pose:
+        the last pose's are kept)."""
+        box = self.motion.box
+        if box is None:
+            raise ValueError("box_gaps() of a shield whose footprint is a circle")
+        c, _vel, r = self.arrays(obstacles)
+        key = (pose.x, pose.y, pose.theta)
+        if self._gaps is None or key != self._gaps_key or self._arrays_of_gaps is not c:
+            self._gaps = box.gaps(pose.x, pose.y, pose.theta, c, r)
+            self._gaps_key, self._arrays_of_gaps = key, c
+        return self._gaps
+
     def near(
         self, pose: Pose, obstacles: ObstacleView, speed: float
     ) -> tuple[list[list[float]], float]:
@@ -162,7 +189,7 @@ class Shield:
         box = m.box
         if box is not None:  # the box's own gap; rows carry the bare radius
             c, vel, r = self.arrays(obstacles)
-            gaps = box.gaps(pose.x, pose.y, pose.theta, c, r)
+            gaps = self.box_gaps(pose, obstacles)
             near = gaps <= (speed + np.hypot(vel[:, 0], vel[:, 1])) * p.horizon + p.margin
             return np.column_stack((c[near], vel[near], r[near])).tolist(), float(gaps.min())
         if obstacles.size <= SCAN_UP_TO:  # plain floats: NumPy's call cost would dominate
