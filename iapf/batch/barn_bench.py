@@ -3,7 +3,8 @@
 Each figure runs the batch worker's own :func:`~iapf.batch.worker.execute` (plant
 built, run simulated, plant closed: what one run of ``iapf barn`` costs a worker) on
 the BARN worlds the project carries (:func:`iapf.world.assets.barn_sample_dir`:
-worlds 0, 2 and 250) with the default robot and planner of ``iapf barn``:
+worlds 0, 2 and 250) with the default robot of ``iapf barn`` and the best planner in
+BARN, ``route-iapf``:
 
 - :func:`barn_real_time_factor`: simulated time over wall time of one run in world 0;
 - :func:`barn_over_en3`: that factor over the factor of the same robot, planner and
@@ -32,9 +33,10 @@ from iapf.world.yamlio import load_yaml_mapping
 
 #: The worlds of a full BARN pass.
 BARN_WORLDS = 300
-#: Robot and planner of the figures (``iapf barn``'s default robot).
+#: Robot and planner of the figures: ``iapf barn``'s default robot and the best planner
+#: in BARN (docs/barn.md), whose runs a user of ``iapf barn`` waits for.
 ROBOT = "jackal"
-PLANNER = "iapf-robust"
+PLANNER = "route-iapf"
 
 
 @dataclass(frozen=True)

@@ -67,15 +67,15 @@ def _barn_over_en3(plant: str) -> float:
     return barn_over_en3(plant)
 
 
-def _barn_pass(worst: bool) -> float:
+def _barn_pass(worst: bool, plant: str = "bullet") -> float:
     from iapf.batch.barn_bench import barn_pass_estimate
 
-    estimate = barn_pass_estimate("bullet", workers=2)
+    estimate = barn_pass_estimate(plant, workers=2)
     return estimate.worst_minutes if worst else estimate.minutes
 
 
-# BARN (iapf barn's default robot and planner): real-time factor of a run in world 0, and
-# the minutes of a 300-world pass on Bullet on 2 workers (iapf.batch.barn_bench).
+# BARN (iapf barn's default robot, the planner route-iapf): real-time factor of a run in
+# world 0, and the minutes of a 300-world pass on 2 workers (iapf.batch.barn_bench).
 FIGURES.update(
     {
         "barn_bullet_real_time_factor": _barn_factor("bullet"),
@@ -84,6 +84,7 @@ FIGURES.update(
         "barn_mujoco_real_time_factor_over_en3": lambda: _barn_over_en3("mujoco"),
         "barn_300_worlds_bullet_2_workers_min": lambda: _barn_pass(worst=False),
         "barn_300_worlds_bullet_2_workers_worst_min": lambda: _barn_pass(worst=True),
+        "barn_300_worlds_mujoco_2_workers_min": lambda: _barn_pass(False, "mujoco"),
     }
 )
 
