@@ -59,7 +59,7 @@ GROUND_GROUP, WHEEL_GROUP = 4, 8
 #: pair of the broadphase that the narrowphase tests each step (Bullet skips two static
 #: bodies only by their default masks, which the ground's and the static fields' are
 #: not): with BARN's 300 cylinders that was three quarters of a physics step's cost
-#: (docs/physics.md, "BARN's cylinders").
+#: (docs/physics.md, "In clutter").
 ROBOT_GROUP, OBSTACLE_GROUP = 1, 16
 #: PyBullet's ``collisionFilterMode`` 0 (``B3_FILTER_GROUPAMASKB_AND_GROUPBMASKA``): two
 #: bodies collide only when each one's group is in the other's mask, the rule PyBullet's
