@@ -17,6 +17,7 @@ from typing import Any, Final, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from iapf.batch.scenes import SceneConfig
+from iapf.batch.spec import SENSINGS
 from iapf.batch.study import StudyConfig
 from iapf.core.errors import IapfError
 from iapf.jobs.envelope_grid import AXES, ENVS, PLANNERS
@@ -33,8 +34,8 @@ from iapf.world.scenario import bundled_scenarios
 
 _CONFIG: Final = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
-DEFAULT_PLANNERS: Final = ("tapf", "iapf", "iapf-literal")
-DEFAULT_PLANTS: Final = ("kinematic", "bullet", "mujoco")
+DEFAULT_PLANNERS: Final = registry.EVALUATE_PLANNERS
+DEFAULT_PLANTS: Final = registry.ALL_PLANTS
 
 
 class JobConfigError(IapfError):
@@ -49,6 +50,13 @@ def _known(
         raise ValueError(f"unknown {what} {unknown[0]!r}; choose from {', '.join(allowed)}")
     if at_least_one and not names:
         raise ValueError(f"give at least one {what}")
+    return names
+
+
+def _sensings(value: tuple[str, ...]) -> tuple[str, ...]:
+    names = _known(value, SENSINGS, "sensing")
+    if len(set(names)) != len(names):
+        raise ValueError(f"sensing {names!r} names one twice")
     return names
 
 
@@ -122,6 +130,19 @@ class _PlannersAndPlants(BaseModel):
         return names
 
 
+class _Sensings(BaseModel):
+    """A job that runs its runs under one sensing or more (``truth``, ``lidar``)."""
+
+    sensing: tuple[str, ...] = Field(
+        ("truth",), description="what the planners see (truth, lidar, or both: side by side)"
+    )
+
+    @field_validator("sensing")
+    @classmethod
+    def _sensing(cls, value: tuple[str, ...]) -> tuple[str, ...]:
+        return _sensings(value)
+
+
 class EvaluateConfig(_PlannersAndPlants):
     """Every scenario × planner × plant with tables and figures: ``iapf evaluate``."""
 
@@ -134,7 +155,7 @@ class EvaluateConfig(_PlannersAndPlants):
     animate: bool = Field(False, description="also write animations")
 
 
-class BatchConfig(_PlannersAndPlants):
+class BatchConfig(_PlannersAndPlants, _Sensings):
     """Many runs into a resumable store: ``iapf batch``."""
 
     model_config = _CONFIG
@@ -146,12 +167,12 @@ class BatchConfig(_PlannersAndPlants):
     sweep: tuple[str, ...] = Field(
         (), max_length=MAX_SWEEP_VALUES, description="parameter axes, NAME=V1,V2,..."
     )
-    planners: tuple[str, ...] = Field(("tapf", "iapf"), description="planner names")
-    plants: tuple[str, ...] = Field(("kinematic", "bullet"), description="plant names")
+    planners: tuple[str, ...] = Field(registry.PAPER_PLANNERS, description="planner names")
+    plants: tuple[str, ...] = Field(registry.PAIR_PLANTS, description="plant names")
     figures: bool = Field(True, description="write the figures")
 
 
-class StudyJobConfig(_PlannersAndPlants):
+class StudyJobConfig(_PlannersAndPlants, _Sensings):
     """The robustness study on random solvable scenes: ``iapf study``.
 
     The other scene settings (radii, moving obstacles, time limit) are those of
@@ -176,7 +197,7 @@ class StudyJobConfig(_PlannersAndPlants):
         description="most obstacles (inclusive)",
     )
     planners: tuple[str, ...] = Field(default_factory=planner_names, description="planner names")
-    plants: tuple[str, ...] = Field(("kinematic", "bullet"), description="plant names")
+    plants: tuple[str, ...] = Field(registry.PAIR_PLANTS, description="plant names")
 
 
 class EnvelopeConfig(BaseModel):
@@ -191,6 +212,9 @@ class EnvelopeConfig(BaseModel):
     envs: tuple[str, ...] = Field(ENVS, description="bundled scene names or scenario files")
     planners: tuple[str, ...] = Field(PLANNERS, description="planner names")
     axes: tuple[str, ...] = Field(tuple(AXES), description="axes swept; empty: the default only")
+    sensing: Literal["truth", "lidar"] = Field(
+        "truth", description="what the planners see: the true obstacles, or the laser's"
+    )
 
     @field_validator("envs")
     @classmethod

@@ -14,9 +14,9 @@ from iapf.core.control import Command, ControllerParams, polar_law
 from iapf.core.errors import IapfError
 from iapf.core.numerics import SCALAR
 from iapf.core.planning import CommandPlanner, ForcePlanner, Planner, Pose
-from iapf.sim.laser_sight import LaserSight
+from iapf.sim.laser_sight import LaserSight, ScanLog
 from iapf.sim.metrics import Metrics, compute_metrics
-from iapf.sim.plant import Plant
+from iapf.sim.plant import Plant, ReportingPlant
 from iapf.sim.registry import make_planner
 from iapf.sim.scanning import scanning
 from iapf.sim.termination import (
@@ -76,6 +76,8 @@ class RunResult:
     metrics: Metrics
     wall_time_s: float
     extras: dict[str, float] = field(default_factory=dict)
+    #: Under ``sensing: lidar``, the scans and what perception showed (for drawing).
+    scans: ScanLog | None = None
 
     @property
     def success(self) -> bool:
@@ -183,7 +185,16 @@ def simulate(scenario: Scenario, planner: Planner | str, plant: Plant) -> RunRes
     wall = time.perf_counter() - started
     extras = _plant_extras(plant) | ({} if sight is None else sight.extras())
     return RunResult(
-        scenario.name, planner.name, plant.name, reason, message, traj, metrics, wall, extras
+        scenario.name,
+        planner.name,
+        plant.name,
+        reason,
+        message,
+        traj,
+        metrics,
+        wall,
+        extras,
+        None if sight is None else sight.log(),
     )
 
 
@@ -199,8 +210,7 @@ def _one_line(exc: BaseException) -> str:
 
 def _plant_extras(plant: Plant) -> dict[str, float]:
     """The plant's per-run figures (reversals, slip, ...) when it reports any."""
-    report = getattr(plant, "extras", None)
-    return dict(report()) if callable(report) else {}
+    return dict(plant.extras()) if isinstance(plant, ReportingPlant) else {}
 
 
 def _saturated(command: tuple[float, float], ctrl: ControllerParams) -> tuple[float, float]:
