@@ -98,6 +98,9 @@ def test_ctrl_c_in_evaluate_exits_130_without_a_traceback(tmp_path: Path) -> Non
         text=True,
         env=env,
         start_new_session=True,
+        # As a shell starts a command: SIGINT at its default, whatever this process
+        # inherited (an ignored SIGINT survives exec, and Ctrl-C would then do nothing).
+        preexec_fn=_default_sigint,
     )
     deadline = time.monotonic() + 300.0  # imports done and a run finished, however loaded
     while time.monotonic() < deadline and not (
@@ -111,6 +114,10 @@ def test_ctrl_c_in_evaluate_exits_130_without_a_traceback(tmp_path: Path) -> Non
     assert "Traceback" not in stderr
     assert "interrupted" in stderr.strip().splitlines()[-1]
     assert _finished_runs_kept(out) >= 1
+
+
+def _default_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def _finished_runs_kept(out: Path) -> int:
