@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import cast
 
@@ -120,9 +121,7 @@ def simulate(scenario: Scenario, planner: Planner | str, plant: Plant) -> RunRes
     motion = scenario.motion
     view_at = motion.view
     # The dispatch on the planner's output is decided once, not every step.
-    by_force = planner.output == "force"
-    force = cast(ForcePlanner, planner).force if by_force else None
-    command = None if by_force else cast(CommandPlanner, planner).command
+    force, command = _methods(planner)
     try:
         state = plant.reset(scenario)
     except (Exception, SystemExit) as exc:  # a plug-in's fault, reported in one line
@@ -152,9 +151,7 @@ def simulate(scenario: Scenario, planner: Planner | str, plant: Plant) -> RunRes
         view = view_at(state.t)
         if sight is not None and sight.planner is not planner:  # rebuilt from a grown map
             planner = sight.planner
-            by_force = planner.output == "force"
-            force = cast(ForcePlanner, planner).force if by_force else None
-            command = None if by_force else cast(CommandPlanner, planner).command
+            force, command = _methods(planner)
         try:
             if force is not None:
                 fx, fy = force(x, y, goal, view)
@@ -206,6 +203,15 @@ def _one_line(exc: BaseException) -> str:
     """``Type: message`` of ``exc`` on one line, at most 300 characters."""
     text = " ".join(f"{type(exc).__name__}: {exc}".split())
     return text if len(text) <= 300 else text[:297] + "..."
+
+
+def _methods(
+    planner: Planner,
+) -> tuple[Callable[..., tuple[float, float]] | None, Callable[..., tuple[float, float]] | None]:
+    """``(force, None)`` for a force planner, ``(None, command)`` for a command planner."""
+    if planner.output == "force":
+        return cast(ForcePlanner, planner).force, None
+    return None, cast(CommandPlanner, planner).command
 
 
 def _plant_extras(plant: Plant) -> dict[str, float]:
