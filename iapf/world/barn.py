@@ -82,6 +82,13 @@ class BarnTask:
     = [-2.25, 3, 1.57]``, ``GOAL_POSITION = [0, 10]`` (relative to the start), success
     when the distance to the goal is at most 1 m, the run cut at 100 s; the optimal
     time is the path length over the Jackal's 2 m/s.
+
+    The two rates are not in ``run.py``: the planner runs at the challenge's baseline
+    rate (its move_base DWA, ``jackal_helper/configs/params/base_local_planner_params.yaml``
+    at commit 638a7a3: ``controller_frequency: 20.0``), and the physics step is this
+    package's choice for BARN (docs/barn.md, "Rates": the largest step that keeps the
+    robot's 1 kHz motor driver and changes no outcome of the 150 shipped worlds against
+    the default 0.5 ms).
     """
 
     start_x: float = param(-2.25, "m", "Start position x (run.py INIT_POSITION[0])")
@@ -93,6 +100,15 @@ class BarnTask:
     time_limit: float = param(100.0, "s", "A run is cut at this time (run.py)", gt=0)
     optimal_speed: float = param(
         2.0, "m/s", "Speed of the optimal time T = L / speed (the Jackal's top speed)", gt=0
+    )
+    control_period: float = param(
+        0.05,
+        "s",
+        "Planner and controller period (the baseline move_base's controller_frequency 20 Hz)",
+        gt=0,
+    )
+    physics_dt: float = param(
+        0.001, "s", "Physics step of the physics plants (one step per 1 kHz driver tick)", gt=0
     )
 
 
@@ -190,7 +206,8 @@ def barn_mapping(
     The start, goal, success radius (``controller.goal_tolerance``) and time limit are
     the task's. The controller may use the robot's whole speed range: its ``v_max``
     and ``omega_max`` are the robot spec's (the package's default controller stops at
-    0.5 m/s, which would cap every BARN score). Cylinders may touch
+    0.5 m/s, which would cap every BARN score). The control period and physics step
+    are the task's (:class:`BarnTask`). Cylinders may touch
     (``allow_overlap``): BARN lays them on a grid of their own diameter.
 
     Parameters
@@ -231,7 +248,8 @@ def barn_mapping(
             "v_max": spec.v_max,
             "omega_max": spec.omega_max,
         },
-        "simulation": {"time_limit": task.time_limit},
+        "simulation": {"time_limit": task.time_limit, "dt": task.control_period},
+        "physics": {"physics_dt": task.physics_dt},
     }
 
 
