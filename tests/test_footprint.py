@@ -207,7 +207,8 @@ def test_dwa_judges_the_box_along_its_arcs() -> None:
     gaps = planner._clearance(xs, ys, when, _beside(), thetas)
     assert gaps[0, 0] == pytest.approx(0.02 - planner.params.safety)
     assert gaps[0, 1] < 0.0
-    circle = dwa.DwaPlanner(BOX.radius, scene.controller, 2.0, 0.19, planner.params)
+    outline_only = dataclasses.replace(planner.motion, half_length=0.0, half_width=0.0)
+    circle = dwa.DwaPlanner(outline_only, scene.controller, planner.params)
     assert circle._clearance(xs, ys, when, _beside())[0, 0] < 0.0  # the circle: no passage
 
 

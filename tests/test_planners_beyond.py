@@ -133,11 +133,12 @@ def test_dwa_commands_respect_the_robot_limits() -> None:
     assert np.all(v >= 0.0)
     assert np.all(v <= scenario.controller.v_max + 1e-12)
     assert np.all(
-        np.abs(v) + np.abs(w) * robot.track / 2 <= robot.max_wheel_speed * robot.wheel_radius + 1e-9
+        np.abs(v) + np.abs(w) * robot.effective_track / 2
+        <= robot.max_wheel_speed * robot.wheel_radius + 1e-9
     )
     # Held over each replanning period, changed at most by the acceleration limits.
-    assert np.max(np.abs(np.diff(v))) <= p.accel_v * p.replan + 1e-9
-    assert np.max(np.abs(np.diff(w))) <= p.accel_omega * p.replan + 1e-9
+    assert np.max(np.abs(np.diff(v))) <= robot.a_max * p.replan + 1e-9
+    assert np.max(np.abs(np.diff(w))) <= robot.alpha_max * p.replan + 1e-9
 
 
 def test_navigation_function_refuses_scenes_that_are_not_sphere_worlds() -> None:

@@ -11,15 +11,17 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from iapf.core.clearance import build_geometry, segment_distance
-from iapf.core.control import Command
+from iapf.core.control import Command, ControllerParams
 from iapf.core.planning import ObstacleView, Output, Pose
 from iapf.core.shield import Motion, Shield, ShieldParams, rollout_clearance, rollout_one
 from iapf.sim.loop import simulate
 from iapf.sim.plant import KinematicPlant
+from iapf.world.robot import load_robot_spec
 from iapf.world.scenario import Goal, Obstacle, Scenario, resolve_scenario
 from iapf.world.scenario import Pose as StartPose
 
-MOTION = Motion(footprint=0.2, v_max=0.5, omega_max=2.0)
+#: The bundled diffbot's limits under the default controller.
+MOTION = load_robot_spec("diffbot").motion(ControllerParams())
 
 
 def _view(*obstacles: tuple[float, float, float, float, float]) -> ObstacleView:
@@ -167,7 +169,17 @@ def test_the_float_roll_out_is_the_array_roll_out(
     assert math.isclose(on_floats, float(on_arrays[0]), rel_tol=1e-9, abs_tol=1e-9)
 
 
-BOX = Motion(footprint=0.3328, v_max=2.0, omega_max=4.0, half_length=0.254, half_width=0.215)
+BOX = Motion(
+    footprint=0.3328,
+    v_max=2.0,
+    omega_max=4.0,
+    a_max=1.0,
+    alpha_max=4.0,
+    rim_speed=1.0,
+    half_track=0.15,
+    half_length=0.254,
+    half_width=0.215,
+)
 
 
 @settings(max_examples=40, deadline=None)

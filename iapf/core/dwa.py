@@ -2,11 +2,12 @@
 
 Every ``replan`` seconds the planner searches the *dynamic window*: the velocities
 ``(v, ω)`` reachable within one replanning period from the current command under the
-acceleration limits, intersected with the velocity limits (the controller's
-``v_max``, ``ω_max``, and the wheels' ``|v| + |ω| track/2 <= max_wheel_speed ·
-wheel_radius``). Each candidate arc is rolled out over ``horizon`` seconds against
-the obstacles' predicted positions (constant velocity); arcs that touch an obstacle,
-or that could not stop before the nearest one (``v > sqrt(2 d a_v)``, the paper's
+acceleration limits, intersected with the velocity limits (all from the robot spec,
+``RobotSpec.motion``: ``v_max``, ``ω_max``, and the wheels' ``|v| + |ω| track/2 <=
+max_wheel_speed · wheel_radius`` with the track the wheels are commanded with).
+Each candidate arc is rolled out over ``horizon`` seconds against the obstacles'
+predicted positions (constant velocity); arcs that touch an obstacle, or that could
+not stop before the nearest one (``v > sqrt(2 d a_v)``, the paper's
 admissible velocities), are dropped. The rest are scored with the paper's objective
 
     G(v, ω) = α · heading + β · dist + γ · velocity
@@ -25,22 +26,16 @@ import numpy as np
 from pydantic.dataclasses import dataclass as pdataclass
 
 from iapf.core.control import Command, ControllerParams
-from iapf.core.footprint import Footprint
 from iapf.core.numerics import wrap_angle
 from iapf.core.params import STRICT, param
 from iapf.core.planning import ObstacleView, Output, Pose
+from iapf.core.shield import Motion
 
 
 @pdataclass(frozen=True, config=STRICT)
 class DwaParams:
     """Parameters of ``dwa`` (weights after Fox et al. 1997, Sec. 4)."""
 
-    accel_v: float = param(
-        1.0, "m/s^2", "Linear acceleration limit (make() takes the robot spec's a_max)", gt=0
-    )
-    accel_omega: float = param(
-        4.0, "rad/s^2", "Angular acceleration limit (make() takes the spec's alpha_max)", gt=0
-    )
     replan: float = param(0.1, "s", "Replanning period; the command is held in between", gt=0)
     horizon: float = param(2.0, "s", "Time over which the heading is predicted", gt=0)
     dist_cap: float = param(2.0, "m", "dist: path length looked along each arc", gt=0)
@@ -61,35 +56,37 @@ class DwaPlanner:
 
     def __init__(
         self,
-        footprint: float,
+        motion: Motion,
         controller: ControllerParams,
-        wheel_speed_limit: float,
-        half_track: float,
         params: DwaParams | None = None,
-        box: Footprint | None = None,
+        circle: float | None = None,
     ) -> None:
         self.params = params or DwaParams()
-        self.footprint = footprint
+        #: Speed, acceleration and wheel limits, and the outline (the robot spec's).
+        self.motion = motion
+        #: The circle kept clear when the robot has no box (``circle`` if given, else
+        #: the bounding circle).
+        self.footprint = motion.footprint if circle is None else circle
         #: A box footprint, checked along each arc at its heading (None: the circle).
+        box = motion.box
         self.box = box if box is not None and box.is_box else None
+        #: Goal tolerance and k_rho (slowing near the end).
         self.controller = controller
-        self.wheel_speed_limit = wheel_speed_limit
-        self.half_track = half_track
         self._held = Command(0.0, 0.0)
         self._next = 0.0
 
     def window(self, v: float, omega: float) -> tuple[np.ndarray, np.ndarray]:
         """Candidate (v, ω) pairs (flat arrays) reachable within one replan period."""
-        p, c = self.params, self.controller
-        dv, dw = p.accel_v * p.replan, p.accel_omega * p.replan
-        vs = np.linspace(max(0.0, v - dv), min(c.v_max, v + dv), p.samples_v)
+        p, m = self.params, self.motion
+        dv, dw = m.a_max * p.replan, m.alpha_max * p.replan
+        vs = np.linspace(max(0.0, v - dv), min(m.v_max, v + dv), p.samples_v)
         ws = np.linspace(
-            max(-c.omega_max, omega - dw), min(c.omega_max, omega + dw), p.samples_omega
+            max(-m.omega_max, omega - dw), min(m.omega_max, omega + dw), p.samples_omega
         )
         grid_v, grid_w = np.meshgrid(vs, ws, indexing="ij")
         vv, ww = grid_v.ravel(), grid_w.ravel()
         # The wheels: each wheel's rim speed |v ± ω·track/2| stays within its limit.
-        ok = np.abs(vv) + np.abs(ww) * self.half_track <= self.wheel_speed_limit + 1e-12
+        ok = np.abs(vv) + np.abs(ww) * m.half_track <= m.rim_speed + 1e-12
         return vv[ok], ww[ok]
 
     def command(self, pose: Pose, goal: tuple[float, float], obstacles: ObstacleView) -> Command:
@@ -123,7 +120,7 @@ class DwaPlanner:
         when = np.minimum(length[None, :] / np.maximum(v[:, None], 1e-3), p.horizon)
         hit = self._clearance(xs, ys, when, obstacles, ths) <= 0.0  # (N, M)
         dist = np.where(hit.any(axis=1), length[np.argmax(hit, axis=1)] - p.dist_step, p.dist_cap)
-        admissible = v <= np.sqrt(2.0 * np.maximum(dist, 0.0) * p.accel_v)
+        admissible = v <= np.sqrt(2.0 * np.maximum(dist, 0.0) * self.motion.a_max)
         if self.box is None:
             # A pure turn (v = 0) never meets a circle, however close it stands.
             admissible |= v <= 1e-9
@@ -134,9 +131,9 @@ class DwaPlanner:
             # meets an obstacle; and a pure turn is admissible only while the headings
             # it sweeps, stopping included, stay clear.
             room = np.maximum(dist - v * p.replan, 0.0)
-            admissible = v <= np.sqrt(2.0 * room * p.accel_v)
+            admissible = v <= np.sqrt(2.0 * room * self.motion.a_max)
             turn_room = np.maximum(np.abs(curvature) * dist - np.abs(w) * p.replan, 0.0)
-            admissible &= np.abs(w) <= np.sqrt(2.0 * turn_room * p.accel_omega)
+            admissible &= np.abs(w) <= np.sqrt(2.0 * turn_room * self.motion.alpha_max)
             admissible = np.where(v <= 1e-9, self._spin_clear(pose, w, obstacles), admissible)
         # heading: alignment with the goal after one horizon of the command.
         end_x, end_y, end_theta = _arc(pose, w * p.horizon, v * p.horizon, curvature)
@@ -145,7 +142,7 @@ class DwaPlanner:
         score = (
             p.heading_weight * (1.0 - heading / math.pi)
             + p.clearance_weight * dist / p.dist_cap
-            + p.velocity_weight * v / self.controller.v_max
+            + p.velocity_weight * v / self.motion.v_max
         )
         best = int(np.argmax(np.where(admissible, score, -np.inf)))
         if self.box is not None and not admissible.any():
@@ -191,7 +188,7 @@ class DwaPlanner:
         angular acceleration limit, keeps the box clear, or, inside the safety margin
         already, no closer than now (shape of ``w``)."""
         p = self.params
-        sweep = np.abs(w) * p.horizon + w**2 / (2.0 * p.accel_omega)
+        sweep = np.abs(w) * p.horizon + w**2 / (2.0 * self.motion.alpha_max)
         fractions = np.linspace(0.0, 1.0, 9)
         headings = pose.theta + np.sign(w)[:, None] * sweep[:, None] * fractions[None, :]
         xs = np.full(headings.shape, pose.x)
@@ -245,14 +242,6 @@ def _arc(
 
 
 def make(scenario: Any) -> DwaPlanner:
-    """Factory: ``dwa`` for one run of ``scenario``: velocity limits from its controller,
-    acceleration and wheel limits from its robot spec."""
-    robot = scenario.robot
-    return DwaPlanner(
-        robot.footprint_radius,
-        scenario.controller,
-        robot.max_wheel_speed * robot.wheel_radius,
-        0.5 * robot.track,
-        DwaParams(accel_v=robot.a_max, accel_omega=robot.alpha_max),
-        robot.footprint,
-    )
+    """Factory: ``dwa`` for one run of ``scenario``, its limits and outline from the
+    robot spec (``RobotSpec.motion``)."""
+    return DwaPlanner(scenario.robot.motion(scenario.controller), scenario.controller)

@@ -95,16 +95,12 @@ class RobustPlanner:
         self,
         footprint: float,
         controller: ControllerParams,
+        motion: Motion,
         params: RobustParams | None = None,
-        motion: Motion | None = None,
         shield_params: ShieldParams | None = None,
     ) -> None:
         self.params = params or RobustParams()
-        self.shield = Shield(
-            motion
-            or Motion(footprint=footprint, v_max=controller.v_max, omega_max=controller.omega_max),
-            shield_params,
-        )
+        self.shield = Shield(motion, shield_params)
         self.footprint = footprint
         self.controller = controller
         # How far the robot travels over the sweep's horizon: the scale a moving
@@ -208,18 +204,6 @@ def make(scenario: Any) -> RobustPlanner:
     spec (an :class:`iapf.world.scenario.Scenario`; typed loosely so the core imports
     no world)."""
     robot, ctrl = scenario.robot, scenario.controller
-    outline = robot.footprint
-    motion = Motion(
-        footprint=robot.footprint_radius,
-        v_max=min(ctrl.v_max, robot.v_max),
-        omega_max=min(ctrl.omega_max, robot.omega_max),
-        a_max=robot.a_max,
-        alpha_max=robot.alpha_max,
-        rim_speed=robot.max_wheel_speed * robot.wheel_radius,
-        half_track=0.5 * robot.track,
-        half_length=outline.half_length,
-        half_width=outline.half_width,
-    )
     # A box footprint: the field keeps its inscribed circle clear (the robot can pass
     # wherever that fits at some heading) and the shield checks the box itself.
-    return RobustPlanner(outline.inscribed, ctrl, motion=motion)
+    return RobustPlanner(robot.footprint.inscribed, ctrl, robot.motion(ctrl))

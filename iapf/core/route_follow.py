@@ -98,11 +98,9 @@ def half_width(robot: Any) -> float:
 
 
 def top_speed(scenario: Any) -> float:
-    """Fastest forward speed [m/s]: the controller's, the spec's and the wheels' limits."""
-    robot = scenario.robot
-    return float(
-        min(scenario.controller.v_max, robot.v_max, robot.max_wheel_speed * robot.wheel_radius)
-    )
+    """Fastest forward speed [m/s]: the controller's, the spec's and the wheels' limits
+    (``RobotSpec.motion``)."""
+    return float(_motion(scenario).v_max)
 
 
 class RouteTracker:
@@ -271,20 +269,10 @@ class RouteDwaPlanner:
 
 
 def _motion(scenario: Any) -> Motion:
-    """The shield's limits; it rolls out the robot's footprint (its box, if it has one)."""
-    robot, ctrl = scenario.robot, scenario.controller
-    outline = robot.footprint
-    return Motion(
-        footprint=outline.radius,
-        half_length=outline.half_length,
-        half_width=outline.half_width,
-        v_max=top_speed(scenario),
-        omega_max=min(ctrl.omega_max, robot.omega_max),
-        a_max=robot.a_max,
-        alpha_max=robot.alpha_max,
-        rim_speed=robot.max_wheel_speed * robot.wheel_radius,
-        half_track=0.5 * robot.track,
-    )
+    """The limits of the robot spec: the shield rolls out the robot's footprint (its
+    box, if it has one)."""
+    motion: Motion = scenario.robot.motion(scenario.controller)
+    return motion
 
 
 def make_iapf(scenario: Any) -> RouteIapfPlanner:
@@ -302,18 +290,10 @@ def make_dwa(scenario: Any) -> RouteDwaPlanner:
     aiming at a lookahead point of the route."""
     params = FollowParams()
     tracker = _tracker(scenario, params, RouteParams())
-    robot = scenario.robot
     dwa = DwaPlanner(
-        tracker.half_width,
+        _motion(scenario),
         _follow_controller(scenario, params),
-        robot.max_wheel_speed * robot.wheel_radius,
-        0.5 * robot.track,
-        DwaParams(
-            accel_v=robot.a_max,
-            accel_omega=robot.alpha_max,
-            safety=0.02,
-            horizon=params.dwa_horizon,
-        ),
-        robot.footprint,
+        DwaParams(safety=0.02, horizon=params.dwa_horizon),
+        circle=tracker.half_width,
     )
     return RouteDwaPlanner(tracker, dwa)

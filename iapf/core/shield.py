@@ -53,15 +53,19 @@ class ShieldParams:
 
 @pdataclass(frozen=True, config=STRICT)
 class Motion:
-    """The robot's command limits, as the shield needs them."""
+    """The robot's command limits and outline, as the planners that roll out commands
+    (the shield, DWA) need them. No field has a default: they come from a robot spec
+    (``RobotSpec.motion`` in :mod:`iapf.world.robot`), the one place limits live."""
 
-    footprint: float = param(0.2, "m", "Robot footprint radius", gt=0)
-    v_max: float = param(0.5, "m/s", "Linear speed limit", gt=0)
-    omega_max: float = param(2.0, "rad/s", "Turn-rate limit", gt=0)
-    a_max: float = param(1.0, "m/s^2", "Linear acceleration limit", gt=0)
-    alpha_max: float = param(4.0, "rad/s^2", "Angular acceleration limit", gt=0)
-    rim_speed: float = param(1.0, "m/s", "Wheel rim speed limit (speed x wheel radius)", gt=0)
-    half_track: float = param(0.15, "m", "Half the wheel separation", gt=0)
+    footprint: float = param(..., "m", "Radius of the robot's bounding circle", gt=0)
+    v_max: float = param(..., "m/s", "Fastest forward speed", gt=0)
+    omega_max: float = param(..., "rad/s", "Turn-rate limit", gt=0)
+    a_max: float = param(..., "m/s^2", "Linear acceleration limit", gt=0)
+    alpha_max: float = param(..., "rad/s^2", "Angular acceleration limit", gt=0)
+    rim_speed: float = param(..., "m/s", "Wheel rim speed limit (speed x wheel radius)", gt=0)
+    half_track: float = param(
+        ..., "m", "Half the wheel separation the wheels are commanded with", gt=0
+    )
     half_length: float = param(
         0.0, "m", "Half length of a box footprint (0: the footprint is the circle)", ge=0
     )

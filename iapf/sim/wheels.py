@@ -56,7 +56,7 @@ class WheelMapper:
     def __init__(self, spec: RobotSpec) -> None:
         # Plain floats: the closed loop calls this once per control step.
         self.radius = float(spec.wheel_radius)
-        self.track = float(spec.track) * float(spec.track_multiplier)
+        self.track = float(spec.effective_track)
         self.half_track = 0.5 * self.track
         self.max_speed = float(spec.max_wheel_speed)
 

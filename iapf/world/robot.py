@@ -18,9 +18,11 @@ from typing import Any, Final, Literal
 from pydantic import SerializerFunctionWrapHandler, model_serializer, model_validator
 from pydantic.dataclasses import dataclass
 
+from iapf.core.control import ControllerParams
 from iapf.core.errors import FieldValueError, InputFileError
 from iapf.core.footprint import Footprint
 from iapf.core.params import STRICT, param
+from iapf.core.shield import Motion
 from iapf.world.assets import sim_assets_dir
 from iapf.world.scenario_validation import validate_strict
 from iapf.world.yamlio import load_yaml_mapping
@@ -178,6 +180,34 @@ class RobotSpec:
         """The outline every plant and planner collides with: the box, or the circle."""
         return Footprint(
             self.footprint_radius, 0.5 * self.footprint_length, 0.5 * self.footprint_width
+        )
+
+    @property
+    def effective_track(self) -> float:
+        """The wheel separation [m] the wheels are commanded with, ``track_multiplier x
+        track``: what the wheel mapper uses, so what every speed limit of the wheels is
+        judged by (a skid base turns slower than its geometric track says)."""
+        return self.track * self.track_multiplier
+
+    def motion(self, controller: ControllerParams) -> Motion:
+        """The command limits a planner plans with, all from this spec (the one place
+        they become a planner's): the fastest forward speed is the least of the
+        controller's cap, the spec's ``v_max`` and the wheels' rim speed; the turn rate
+        the least of the controller's and the spec's; the accelerations the spec's; the
+        wheels' limit ``|v| + |omega| effective_track / 2 <= rim speed`` as the command
+        limiter applies it; the footprint the spec's outline."""
+        outline = self.footprint
+        rim = self.max_wheel_speed * self.wheel_radius
+        return Motion(
+            footprint=outline.radius,
+            half_length=outline.half_length,
+            half_width=outline.half_width,
+            v_max=min(controller.v_max, self.v_max, rim),
+            omega_max=min(controller.omega_max, self.omega_max),
+            a_max=self.a_max,
+            alpha_max=self.alpha_max,
+            rim_speed=rim,
+            half_track=0.5 * self.effective_track,
         )
 
     @property
