@@ -36,8 +36,18 @@ class ControllerParams:
 
     k_rho: float = param(0.5, "1/s", "Linear gain k_ρ of v = k_ρ ρ cos α", gt=0)
     k_alpha: float = param(1.0, "1/s", "Angular gain k_α of ω = k_α α", gt=0)
-    v_max: float = param(0.5, "m/s", "Linear speed limit |v| <= v_max", gt=0)
-    omega_max: float = param(2.0, "rad/s", "Turn-rate limit |ω| <= ω_max", gt=0)
+    v_max: float = param(
+        0.5,
+        "m/s",
+        "The controller's speed cap |v| <= v_max; the robot spec's limits apply too",
+        gt=0,
+    )
+    omega_max: float = param(
+        2.0,
+        "rad/s",
+        "The controller's turn-rate cap |ω| <= ω_max; the spec's limit applies too",
+        gt=0,
+    )
     goal_tolerance: float = param(0.1, "m", "The goal counts as reached within this distance", gt=0)
     law: Literal["smooth", "paper"] = param(
         "smooth", "1", "Speed law: 'smooth' (turn first, never reverse) or 'paper' (Eq. 13)"

@@ -97,7 +97,8 @@ def check_obstacle_speeds(
     footprint_radius
         The robot's footprint radius [m].
     robot_speed
-        The robot's top speed [m/s].
+        The robot's top speed [m/s] in this scenario: the least of the controller's
+        ``v_max``, the spec's and the wheels' (``RobotSpec.motion``).
     dt
         Control period [s].
 
@@ -118,11 +119,13 @@ def check_obstacle_speeds(
         if speed == 0:
             raise FieldValueError(
                 "simulation.dt",
-                f"too long: at its top speed ({robot_speed:.3g} m/s) {where}, {why} through "
+                f"too long: at its top speed ({robot_speed:.3g} m/s, the least of controller.v_max "
+                f"and the robot's limits) {where}, {why} through "
                 "each other between steps",
             )
         raise FieldValueError(
             f"obstacles[{k}].velocity",
             f"speed {speed:.3g} m/s is too fast: with the robot's top speed "
-            f"({robot_speed:.3g} m/s) {where}, {why} through each other between steps",
+            f"({robot_speed:.3g} m/s, the least of controller.v_max and the robot's limits) "
+            f"{where}, {why} through each other between steps",
         )

@@ -182,7 +182,7 @@ class Scenario(BaseModel):
     def _check_consistency(self) -> Scenario:
         check_run_length(self.simulation, self.physics)
         robot = self.robot
-        top_speed = min(self.controller.v_max, robot.max_wheel_speed * robot.wheel_radius)
+        top_speed = robot.motion(self.controller).v_max  # the controller's cap, the spec's
         check_obstacle_speeds(self.obstacles, robot.footprint_radius, top_speed, self.simulation.dt)
         self._check_endpoints_clear()
         if not self.allow_overlap:
