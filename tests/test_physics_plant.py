@@ -16,6 +16,7 @@ from iapf.world.scenario import Scenario, scenario_from_mapping
 
 pytestmark = pytest.mark.physics
 BulletPlant = pytest.importorskip("iapf.physics.bullet_plant").BulletPlant
+SCAN_UP_TO = pytest.importorskip("iapf.physics.world").SCAN_UP_TO
 
 
 def scene(**overrides: Any) -> Scenario:
@@ -199,8 +200,10 @@ def test_contacts_queried_near_obstacles_match_the_full_query(obstacle: dict[str
 @pytest.mark.parametrize("count", [3, 40])  # bodies of their own, and static fields of 16
 def test_obstacles_meet_the_robot_only_not_the_ground(count: int) -> None:
     """Every cylinder stands on the ground; a pair of the two is work for Bullet's
-    narrowphase each step and nothing else (two immovable bodies). The obstacles' filter
-    leaves them no contact with the ground, while the chassis still meets them."""
+    narrowphase each step and nothing else (two immovable bodies). The static fields'
+    filter leaves them no contact with the ground; obstacles of their own keep
+    PyBullet's default filter (their contacts with the ground are there). The chassis
+    meets both."""
     pb = pytest.importorskip("pybullet")
     row = [
         {"centre": [1.5 + 0.2 * (k % 20), 1.0 + 0.2 * (k // 20)], "radius": 0.075}
@@ -218,7 +221,12 @@ def test_obstacles_meet_the_robot_only_not_the_ground(count: int) -> None:
         world = plant.world
         assert state is not None
         assert state.contact  # the chassis met the first cylinder
-        for body in dict.fromkeys(world.obstacles):
-            assert pb.getContactPoints(body, world.ground, physicsClientId=world.client) == ()
+        grounded = [
+            body
+            for body in dict.fromkeys(world.obstacles)
+            if pb.getContactPoints(body, world.ground, physicsClientId=world.client)
+        ]
+        # 40 + 1 cylinders: static fields, none on the ground; 3 + 1: bodies of their own.
+        assert len(grounded) == (0 if count > SCAN_UP_TO else count + 1)
     finally:
         plant.close()

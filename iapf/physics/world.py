@@ -53,13 +53,20 @@ CYLINDERS_PER_BODY = 16
 #: :data:`iapf.physics.urdf.WHEEL_COLLISION`).
 GROUND_GROUP, WHEEL_GROUP = 4, 8
 #: The group of the robot's other links (chassis, casters: PyBullet's default group of a
-#: moving link, ``btBroadphaseProxy::DefaultFilter``, which is also a ray's), and the
-#: obstacles' group. An obstacle's mask is :data:`ROBOT_GROUP` alone: only the chassis
-#: and the casters can meet it. Without it every cylinder standing on the ground is a
-#: pair of the broadphase that the narrowphase tests each step (Bullet skips two static
-#: bodies only by their default masks, which the ground's and the static fields' are
-#: not): with BARN's 300 cylinders that was three quarters of a physics step's cost
-#: (docs/physics.md, "In clutter").
+#: moving link, ``btBroadphaseProxy::DefaultFilter``, which is also a ray's; they keep
+#: it unset, as setting a link's filter re-inserts its broadphase proxy, which reorders
+#: Bullet's pairs and so the round-off of every run), and the static fields' group. A
+#: static field's mask is :data:`ROBOT_GROUP` alone: only the chassis and the casters
+#: can meet it. Without it every cylinder standing on the ground is a pair of the
+#: broadphase that the narrowphase tests each step (Bullet skips two static bodies only
+#: by their default masks, which the ground's and the static fields' are not): with
+#: BARN's 300 cylinders that was three quarters of a physics step's cost
+#: (docs/physics.md, "In clutter"). A scene's obstacles of their own (up to
+#: :data:`SCAN_UP_TO`, and every moving one) keep PyBullet's default group and mask, as
+#: they always had: their pairs with the ground cost nothing that shows, and a pair of
+#: two immovable bodies moves neither, so the paper's scenes run as they always ran (to
+#: the last digit). Under the "both ways" rule a wheel, whose mask is the ground alone,
+#: meets none of them either way.
 ROBOT_GROUP, OBSTACLE_GROUP = 1, 16
 #: PyBullet's ``collisionFilterMode`` 0 (``B3_FILTER_GROUPAMASKB_AND_GROUPBMASKA``): two
 #: bodies collide only when each one's group is in the other's mask, the rule PyBullet's
@@ -260,7 +267,6 @@ def _obstacle(client: int, obs: Obstacle, height: float, *, visual: bool) -> int
             0.0, shape, look, basePosition=(x, y, 0.5 * height), physicsClientId=client
         )
     )
-    _only_robot_touches(client, body)
     if obs.moving:
         vx, vy = obs.velocity
         p.resetBaseVelocity(body, (vx, vy, 0.0), (0.0, 0.0, 0.0), physicsClientId=client)
@@ -315,8 +321,6 @@ def _robot(client: int, scenario: Scenario, urdf: Path) -> tuple[int, tuple[int,
             spinningFriction=0.0,
             physicsClientId=client,
         )
-    for link in (-1, *casters):  # the parts an obstacle can meet (ROBOT_GROUP)
-        p.setCollisionFilterGroupMask(robot, link, ROBOT_GROUP, -1, physicsClientId=client)
     for link in casters:
         p.changeDynamics(
             robot,
