@@ -223,3 +223,23 @@ def test_dwa_admits_a_pure_turn_only_while_the_box_stays_clear() -> None:
     # So, standing there, it never chooses to turn in place.
     command = planner.choose(still, (0.0, 3.0), _beside())  # goal straight to the left
     assert command.v > 0.0 or command.omega == 0.0
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), count=st.integers(1, 60))
+def test_dwa_decides_among_still_obstacles_as_against_every_one(seed: int, count: int) -> None:
+    """The KD-tree pass over still obstacles (pairs within reach only) against every
+    pose x every obstacle: the same gaps wherever the box touches, a positive gap
+    wherever it does not, so the same arcs are hit and the same turns are clear."""
+    rng = np.random.default_rng(seed)
+    planner = dwa.make(_jackal_scene((0.0, 0.31)))
+    c = rng.uniform(-1.5, 1.5, (count, 2))
+    r = rng.uniform(0.05, 0.3, count) + planner.params.safety
+    xs, ys = rng.uniform(-1.0, 1.0, (2, 9, 7))
+    thetas = rng.uniform(-math.pi, math.pi, (9, 7))
+    fast = planner._still_box_clearance(xs, ys, thetas, c, r)
+    dense = BOX.gaps(xs, ys, thetas, c, r).min(axis=-1)
+    touching = dense <= 0.0
+    assert np.array_equal(fast[touching], dense[touching])
+    assert np.all(fast[~touching] > 0.0)
+    assert np.all(fast >= dense)

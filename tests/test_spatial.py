@@ -113,3 +113,24 @@ def test_bench_reports_every_planner_at_every_count() -> None:
         for count in FORCE_COUNTS:
             assert f"planner_evals_per_s_{name}_{count}" in FIGURES
     assert planner_evals_per_s("iapf-robust", 32, seconds=0.05) > 0.0
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    seed=st.integers(0, 2**31 - 1),
+    points=st.integers(0, 40),
+    centres=st.integers(0, 40),
+    limit=st.floats(0.0, 2.0),
+)
+def test_within_finds_every_pair_a_scan_finds(
+    seed: int, points: int, centres: int, limit: float
+) -> None:
+    rng = np.random.default_rng(seed)
+    p = rng.uniform(-2.0, 2.0, (points, 2))
+    c = rng.uniform(-2.0, 2.0, (centres, 2))
+    i, j = spatial.within(p, c, limit)
+    found = set(zip(i.tolist(), j.tolist(), strict=True))
+    d = np.hypot(p[:, None, 0] - c[None, :, 0], p[:, None, 1] - c[None, :, 1])
+    assert {(a, b) for a, b in zip(*np.nonzero(d <= limit), strict=True)} <= found
+    # Nothing far past the limit (the tree's widening is a part in 10^9).
+    assert all(d[a, b] <= limit * (1 + 1e-8) + 1e-12 for a, b in found)

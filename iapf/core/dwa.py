@@ -30,6 +30,7 @@ from iapf.core.numerics import wrap_angle
 from iapf.core.params import STRICT, param
 from iapf.core.planning import ObstacleView, Output, Pose
 from iapf.core.shield import Motion
+from iapf.core.spatial import within
 
 
 @pdataclass(frozen=True, config=STRICT)
@@ -218,9 +219,44 @@ class DwaPlanner:
         c, vel, r = c[keep], vel[keep], r[keep]
         if not len(r):
             return np.full(xs.shape, np.inf)
-        centres = c + vel * t[..., None, None] if vel.any() else c  # moved on by t
-        gaps: np.ndarray = box.gaps(xs, ys, thetas, centres, r).min(axis=-1)
-        return gaps
+        if vel.any():
+            centres = c + vel * t[..., None, None]  # moved on by t
+            gaps: np.ndarray = box.gaps(xs, ys, thetas, centres, r).min(axis=-1)
+            return gaps
+        return self._still_box_clearance(xs, ys, thetas, c, r)
+
+    def _still_box_clearance(
+        self, xs: np.ndarray, ys: np.ndarray, thetas: np.ndarray, c: np.ndarray, r: np.ndarray
+    ) -> np.ndarray:
+        """:meth:`_box_clearance` among still obstacles, for the pairs of a pose and an
+        obstacle within reach of the box's bounding circle only (a KD-tree finds them).
+
+        Exact wherever the box touches or overlaps an obstacle (the gap <= 0: then the
+        obstacle is within reach); elsewhere the gap to the nearest obstacle within
+        reach, or ``inf`` with none, which like the true gap is > 0. The callers ask
+        only whether a gap is <= 0 and compare gaps below 0, so they decide alike, to
+        the last bit, at a fraction of the cost of every pose against every obstacle
+        (in BARN, 189 arcs of 40 poses against about 100 cylinders each replan).
+        """
+        box = self.box
+        assert box is not None
+        points = np.column_stack((xs.ravel(), ys.ravel()))
+        pose, disc = within(points, c, box.radius + float(r.max()))
+        best = np.full(points.shape[0], np.inf)
+        if len(pose):
+            # box_disc_gap's arithmetic, disc by disc: (outside + inside - 0) - r.
+            gap = (
+                box.gaps(
+                    points[pose, 0],
+                    points[pose, 1],
+                    thetas.ravel()[pose],
+                    c[disc][:, None, :],
+                    [0.0],
+                )[:, 0]
+                - r[disc]
+            )
+            np.minimum.at(best, pose, gap)
+        return best.reshape(xs.shape)
 
 
 def _arc(

@@ -79,6 +79,25 @@ def close_pairs(centres: FloatArray, limit: float) -> NDArray[np.intp]:
     return np.asarray(pairs[keep], dtype=np.intp)
 
 
+def within(
+    points: FloatArray, centres: FloatArray, limit: float
+) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+    """Every (point i, centre j) with ``|points[i] - centres[j]| <= limit`` [m]: two
+    index arrays of one length, from KD-trees over both sets (``limit`` widened by a
+    part in 10⁹, so nothing at the limit is lost to the tree's round-off; a caller gets
+    a few pairs just past it at most).
+
+    Shapes: ``points`` (P, 2), ``centres`` (K, 2).
+    """
+    if not len(points) or not len(centres):
+        empty = np.zeros(0, dtype=np.intp)
+        return empty, empty
+    found = cKDTree(points).sparse_distance_matrix(
+        cKDTree(centres), limit * (1.0 + 1e-9), output_type="ndarray"
+    )
+    return np.asarray(found["i"], dtype=np.intp), np.asarray(found["j"], dtype=np.intp)
+
+
 def build_index(
     obstacles: Sequence[tuple[float, float]],
     edges: Sequence[float] | float,
