@@ -24,6 +24,7 @@ from iapf.world.barn import (
     path_file,
     world_file,
     world_indices,
+    worlds_folder,
 )
 
 DATA = Path(__file__).parents[1] / "sim_assets" / "barn"
@@ -50,6 +51,23 @@ def _write(tmp_path: Path, text: str, name: str = "world_9.world") -> Path:
 
 def test_shipped_worlds_are_found() -> None:
     assert world_indices(DATA) == [0, 2, 250]
+
+
+def test_the_worlds_are_found_in_a_barn_folder_beside_the_licence(tmp_path: Path) -> None:
+    """A copy laid out as the challenge's ``worlds/`` (README and licence beside a
+    ``BARN/`` folder of worlds) is read from its ``BARN/``; a folder holding neither
+    is refused naming it."""
+    assert worlds_folder(DATA) == DATA
+    (tmp_path / "LICENSE").write_text("MIT")
+    (tmp_path / "BARN").mkdir()
+    _write(tmp_path / "BARN", _MINIMAL)
+    assert worlds_folder(tmp_path) == tmp_path / "BARN"
+    assert world_indices(worlds_folder(tmp_path)) == [9]
+    empty = tmp_path / "empty"
+    (empty / "BARN").mkdir(parents=True)
+    with pytest.raises(InputFileError, match=r"holds no world_K\.world file") as caught:
+        worlds_folder(empty)
+    assert str(empty) in str(caught.value)
 
 
 @pytest.mark.parametrize(("index", "count"), [(0, 209), (2, 234), (250, 365)])

@@ -38,6 +38,7 @@ from iapf.jobs.config import BarnConfig, job_record
 from iapf.jobs.outputs import STORE_MARKER, finish_store_job, is_store_file, scenario_sources
 from iapf.provenance.outdir import check_out, prepare_out
 from iapf.sim.loop import RunResult, Trajectory
+from iapf.world.barn import worlds_folder
 
 
 @dataclass(frozen=True)
@@ -86,7 +87,7 @@ def barn_worlds(config: BarnConfig) -> list[BarnWorldInfo]:
     iapf.batch.errors.BatchError
         The selection names no world of the folder, or samples more than it holds.
     """
-    folder = Path(config.folder)
+    folder = worlds_folder(Path(config.folder))
     chosen = select_worlds(available_worlds(folder), config.worlds, config.sample, config.seed)
     worlds = load_barn_worlds(folder, chosen, config.robot)
     if config.sensing == "truth":

@@ -15,7 +15,8 @@ The API:
 - :func:`optimal_path_length` is the length L of the challenge's ``run.py``;
 - :func:`barn_mapping` and :func:`barn_scenario` build world K's scenario for a robot
   (plain data, which is also what ``iapf barn --export`` writes, then validated);
-- :func:`world_indices` lists the worlds a folder holds, :func:`path_clearance` is the
+- :func:`world_indices` lists the worlds a folder holds (:func:`worlds_folder` finds
+  that folder: the one given or its ``BARN/``), :func:`path_clearance` is the
   difficulty measure the report plots against.
 
 Reading the files (safely) is :mod:`iapf.world.barn_files`' business; its names are
@@ -69,6 +70,7 @@ __all__ = [
     "path_to_world",
     "world_file",
     "world_indices",
+    "worlds_folder",
 ]
 
 _WORLD_FILE: Final = re.compile(r"world_(\d+)\.world")
@@ -156,6 +158,32 @@ def world_indices(folder: Path | str) -> list[int]:
     if not found:
         raise InputFileError(folder, "", "holds no world_K.world file")
     return found
+
+
+def worlds_folder(folder: Path | str) -> Path:
+    """The folder that holds the worlds: ``folder`` itself, or, when it holds no world
+    file, its ``BARN/`` folder (the challenge keeps its worlds in ``worlds/BARN/``, and
+    a copy with its licence and README beside that folder is laid out the same way).
+
+    Raises
+    ------
+    InputFileError
+        Neither holds a world file (naming ``folder``), or ``folder`` cannot be listed.
+    """
+    folder = Path(folder)
+    try:
+        world_indices(folder)
+    except InputFileError:
+        inner = folder / "BARN"
+        if inner.is_dir() and not inner.is_symlink():
+            try:
+                world_indices(inner)
+            except InputFileError:
+                pass
+            else:
+                return inner
+        raise
+    return folder
 
 
 def world_file(folder: Path | str, index: int) -> Path:
