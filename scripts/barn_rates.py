@@ -7,16 +7,22 @@ PLANT once per setting; each setting is compared world by world with its referen
 - on the kinematic plant, control periods 0.01 s (the package's default, reference),
   0.02 s and 0.05 s;
 - on a physics plant, the control period 0.05 s with physics steps 0.5 ms (the
-  package's default, reference), 1 ms and 2 ms.
+  package's default, reference), 1 ms and 2 ms;
+- with ``--control``, on any plant, control periods 0.01 s (reference) and 0.05 s at
+  the task's physics step (1 ms).
 
-Printed per setting: runs whose outcome differs from the reference's, successes, the
+``--first N`` runs the first N worlds of the folder only.
+
+Printed per setting: runs whose outcome differs from the reference's, successes,
+collisions, the
 median, 90th percentile and largest difference of the time of runs that reached the
 goal in both, and the real-time factor of the pass (simulated over wall time, summed).
 docs/barn.md, "Rates", shows the output and the command.
 
 Usage::
 
-    python scripts/barn_rates.py BARN kinematic|bullet|mujoco [--planner route-iapf] [--workers 2]
+    python scripts/barn_rates.py BARN kinematic|bullet|mujoco [--planner route-iapf]
+        [--control] [--first N] [--workers 2]
 """
 
 from __future__ import annotations
@@ -35,6 +41,7 @@ from iapf.world.barn import TASK, barn_scenario, world_indices
 SETTINGS = {
     "kinematic": [(0.01, TASK.physics_dt), (0.02, TASK.physics_dt), (0.05, TASK.physics_dt)],
     "physics": [(0.05, 0.0005), (0.05, 0.001), (0.05, 0.002)],
+    "control": [(0.01, TASK.physics_dt), (0.05, TASK.physics_dt)],
 }
 
 
@@ -54,9 +61,13 @@ def main() -> None:
     parser.add_argument("plant", choices=["kinematic", "bullet", "mujoco"])
     parser.add_argument("--planner", default="route-iapf")
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--control", action="store_true", help="compare control periods")
+    parser.add_argument("--first", type=int, default=0, help="the first N worlds only")
     args = parser.parse_args()
     worlds = world_indices(args.folder)
-    settings = SETTINGS["kinematic" if args.plant == "kinematic" else "physics"]
+    worlds = worlds[: args.first] if args.first > 0 else worlds
+    kind = "control" if args.control else "kinematic" if args.plant == "kinematic" else "physics"
+    settings = SETTINGS[kind]
     results = {}
     with ProcessPoolExecutor(args.workers) as pool:
         for period, step in settings:
@@ -65,13 +76,14 @@ def main() -> None:
     reference = results[settings[0]]
     print(f"{args.planner} on {args.plant}, {len(worlds)} worlds; reference {settings[0]}")
     print(
-        "| control period | physics step | outcome differs | reached "
+        "| control period | physics step | outcome differs | reached | collided "
         "| median / p90 / max |dt| | real-time factor |"
     )
-    print("|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|")
     for (period, step), runs in results.items():
         differs = sum(runs[k][1] != reference[k][1] for k in worlds)
         reached = sum(runs[k][1] == "reached" for k in worlds)
+        collided = sum(runs[k][1] == "collision" for k in worlds)
         both = [k for k in worlds if runs[k][1] == reference[k][1] == "reached"]
         gaps = np.abs([runs[k][2] - reference[k][2] for k in both])
         factor = sum(r[2] for r in runs.values()) / sum(r[3] for r in runs.values())
@@ -80,7 +92,8 @@ def main() -> None:
             if len(gaps)
             else "-"
         )
-        cells = [f"{period:g} s", f"{step * 1000:g} ms", str(differs), str(reached), spread]
+        cells = [f"{period:g} s", f"{step * 1000:g} ms", str(differs), str(reached)]
+        cells += [str(collided), spread]
         print("| " + " | ".join([*cells, f"{factor:.1f}"]) + " |")
 
 
