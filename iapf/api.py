@@ -1,14 +1,15 @@
 """The public surface: what a plug-in or a script imports.
 
 Everything named here keeps its name and meaning across minor versions; the modules
-behind it may move. A planner plug-in needs what it is handed and returns
-(``Scenario``, ``ObstacleView``, ``Pose``, ``Command``, ``param``, ``STRICT``); a plant
+behind it may move. A planner plug-in needs its declaration and what it is handed and
+returns (``PlannerDeclaration``, ``Offers``, ``Style``, ``PlannerContext``,
+``RobotView``, ``ObstacleView``, ``Pose``, ``Command``, ``param``, ``STRICT``); a plant
 plug-in the contract and what every plant applies (``Plant``, ``State``,
 ``CommandLimiter``, ``WheelMapper``, ``RobotSpec``); a script scenes, runs and the
 ideal-vs-physics verdict (``resolve_scenario``, ``simulate``, ``make_plant``,
 ``compare_runs``, ``judge``)::
 
-    from iapf.api import Command, ObstacleView, Pose, Scenario, param, STRICT
+    from iapf.api import Command, ObstacleView, PlannerDeclaration, Pose, param, STRICT
 
 Each name is the object of the module in brackets; their documentation lives there
 (``help(iapf.api.simulate)`` shows it).
@@ -19,6 +20,14 @@ from __future__ import annotations
 from iapf.analysis.agreement import Agreement, Tolerances, judge
 from iapf.analysis.deviation import IdealVsPhysics, compare_runs
 from iapf.core.control import Command, ControllerParams, polar_law
+from iapf.core.declare import (
+    NoParams,
+    Offers,
+    PlannerContext,
+    PlannerDeclaration,
+    RobotView,
+    Style,
+)
 from iapf.core.errors import IapfError, InputFileError
 from iapf.core.numerics import ARRAY, SCALAR
 from iapf.core.params import STRICT, param, unit_of
@@ -55,19 +64,25 @@ __all__ = [
     "IdealVsPhysics",
     "InputFileError",
     "KinematicPlant",
+    "NoParams",
     "Obstacle",
     "ObstacleView",
+    "Offers",
     "Output",
     "Planner",
+    "PlannerContext",
+    "PlannerDeclaration",
     "Plant",
     "Pose",
     "Reason",
     "RegistryError",
     "RobotSpec",
+    "RobotView",
     "RunRecord",
     "RunResult",
     "Scenario",
     "State",
+    "Style",
     "Tolerances",
     "Trajectory",
     "WheelMapper",

@@ -11,7 +11,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from iapf.core import dwa, robust
+from iapf.core import dwa
 from iapf.core.control import Command
 from iapf.core.errors import InputFileError
 from iapf.core.footprint import Footprint, box_disc_gap
@@ -19,6 +19,7 @@ from iapf.core.planning import ObstacleView, Pose
 from iapf.core.shield import Shield, rollout_one
 from iapf.sim.metrics import compute_metrics
 from iapf.sim.plant import KinematicPlant
+from iapf.sim.registry import make_planner
 from iapf.world.robot import load_robot_spec
 from iapf.world.scenario import Scenario, scenario_from_mapping
 
@@ -178,7 +179,7 @@ def _beside() -> ObstacleView:
 
 def test_the_shield_judges_the_box() -> None:
     scene = _jackal_scene((0.0, 0.31))
-    planner = robust.make(scene)
+    planner = make_planner("iapf-robust", scene)
     shield = planner.shield
     assert shield.motion.box == BOX
     still = Pose(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
@@ -199,7 +200,7 @@ def test_the_shield_judges_the_box() -> None:
 
 def test_dwa_judges_the_box_along_its_arcs() -> None:
     scene = _jackal_scene((0.0, 0.31))
-    planner = dwa.make(scene)
+    planner = make_planner("dwa", scene)
     assert planner.box == BOX
     xs, ys = np.zeros((1, 2)), np.zeros((1, 2))
     when = np.zeros((1, 2))
@@ -212,7 +213,7 @@ def test_dwa_judges_the_box_along_its_arcs() -> None:
 
 
 def test_dwa_admits_a_pure_turn_only_while_the_box_stays_clear() -> None:
-    planner = dwa.make(_jackal_scene((0.0, 0.31)))
+    planner = make_planner("dwa", _jackal_scene((0.0, 0.31)))
     still = Pose(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     turns = np.array([-1.0, 0.0, 1.0])
     # Either way round, a corner (0.333 m out) sweeps through the obstacle 0.235 m off.

@@ -9,12 +9,14 @@ import numpy as np
 import pytest
 from scenes import as_first_designed
 
-from iapf.core import dwa, navfn, robust
+from iapf.core import navfn
 from iapf.core.clearance import build_geometry
 from iapf.core.planners import IapfParams, IapfPlanner, TapfParams, TapfPlanner
 from iapf.core.robust_escape import blocking_side
+from iapf.sim.declared import context_of
 from iapf.sim.loop import simulate
 from iapf.sim.plant import KinematicPlant
+from iapf.sim.registry import make_planner as build_planner
 from iapf.world.scenario import Goal, Obstacle, PlannerSettings, Pose, Scenario, resolve_scenario
 
 
@@ -117,7 +119,7 @@ def test_robust_escapes_a_trap_by_following_the_boundary() -> None:
             "allow_overlap": True,
         }
     )
-    planner = robust.make(scenario)
+    planner = build_planner("iapf-robust", scenario)
     result = simulate(scenario, planner, KinematicPlant())
     assert result.reason.value == "reached", result.message
     assert planner.escape.escapes >= 1
@@ -125,7 +127,7 @@ def test_robust_escapes_a_trap_by_following_the_boundary() -> None:
 
 def test_dwa_commands_respect_the_robot_limits() -> None:
     scenario = resolve_scenario("EN3")
-    planner = dwa.make(scenario)
+    planner = build_planner("dwa", scenario)
     result = simulate(scenario, planner, KinematicPlant())
     assert result.reason.value == "reached"
     v, w = result.trajectory.v[:-1], result.trajectory.omega[:-1]
@@ -142,7 +144,7 @@ def test_dwa_commands_respect_the_robot_limits() -> None:
 
 def test_navigation_function_refuses_scenes_that_are_not_sphere_worlds() -> None:
     with pytest.raises(navfn.NotASphereWorldError, match="moving obstacles"):
-        navfn.make(resolve_scenario("EN5"))
+        build_planner("navigation-function", resolve_scenario("EN5"))
     touching = resolve_scenario("EN3").model_copy(
         update={
             "obstacles": (
@@ -152,13 +154,13 @@ def test_navigation_function_refuses_scenes_that_are_not_sphere_worlds() -> None
         }
     )
     with pytest.raises(navfn.NotASphereWorldError, match="overlap") as err:
-        navfn.make(touching)
+        build_planner("navigation-function", touching)
     assert "\n" not in str(err.value)
 
 
 def test_spurious_minimum_check_can_say_no() -> None:
     # κ = 1 leaves minima beside the EN3 pair; the κ the factory picks leaves none.
-    world = navfn.sphere_world(resolve_scenario("EN3"), navfn.NavfnParams())
+    world = navfn.sphere_world(context_of(resolve_scenario("EN3"), navfn.NavfnParams()))
     assert navfn.spurious_minima(world, 1.0, 0.1) > 0
     assert navfn.spurious_minima(world, 16.0, 0.1) == 0
 
@@ -167,7 +169,7 @@ def test_navigation_function_points_downhill() -> None:
     # Without the tie-break the direction is -grad φ: a small step along it goes down.
     # (κ = 4 here: at the factory's κ, φ is flat to double precision away from things.)
     scenario = resolve_scenario("EN3")
-    world = navfn.sphere_world(scenario, navfn.NavfnParams())
+    world = navfn.sphere_world(context_of(scenario, navfn.NavfnParams()))
     planner = navfn.NavigationFunctionPlanner(world, 4.0, 0.0)
     view = planner_view(scenario)
     rng = np.random.default_rng(3)

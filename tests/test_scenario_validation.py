@@ -14,6 +14,7 @@ from conftest import BAD_SCENARIOS, bad_scenario_files, bad_scenario_table
 from pydantic import ValidationError
 
 from iapf.core.errors import InputFileError, format_field
+from iapf.sim.registry import check_scenario
 from iapf.world.scenario import (
     COORD_LIMIT,
     Obstacle,
@@ -38,7 +39,8 @@ def test_the_table_and_the_folder_agree() -> None:
 def test_bad_file_is_refused_naming_the_field(path: Path) -> None:
     expected = TABLE[path.name]
     with pytest.raises(InputFileError) as info:
-        load_scenario(path)
+        # A planners: section that names no declared planner is the registry's to refuse.
+        check_scenario(load_scenario(path))
     err = info.value
     assert err.field == expected["field"]
     assert expected["message"] in err.message
@@ -101,7 +103,6 @@ UNKNOWN_KEYS = [
     (("goal",), "xx", "x"),
     (("obstacles", 1), "raduis", "radius"),
     (("obstacles", 0), "velocty", "velocity"),
-    (("planners",), "iapff", "iapf"),
     (("planners", "iapf"), "xii", "xi"),
     (("planners", "iapf"), "eta_per_x", "eta_per_xi"),
     (("planners", "tapf"), "etaa", "eta"),

@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 
 from iapf.core.errors import IapfError
 from iapf.core.planners import FieldSample
-from iapf.sim.registry import make_planner
+from iapf.sim.registry import declaration, make_planner, offers_field
 from iapf.world.scenario import Scenario
 
 Bounds = tuple[float, float, float, float]
@@ -51,8 +51,14 @@ def field_planner(planner: str | object, scenario: Scenario) -> FieldEvaluator:
     Raises
     ------
     IapfError
-        The planner has no potential field (a command planner, say).
+        The planner declares no field to map (a command planner, say), or its
+        planner has no ``evaluate()`` although it declares one.
     """
+    if isinstance(planner, str) and not offers_field(planner):
+        raise IapfError(
+            f"planner {planner!r} declares no potential field to map (its offers: "
+            f"{', '.join(declaration(planner).offers.names()) or 'none'})"
+        )
     built = make_planner(planner, scenario) if isinstance(planner, str) else planner
     if not callable(getattr(built, "evaluate", None)):
         name = getattr(built, "name", planner)
@@ -61,13 +67,15 @@ def field_planner(planner: str | object, scenario: Scenario) -> FieldEvaluator:
 
 
 def has_field(planner: str, scenario: Scenario) -> bool:
-    """True when the planner named ``planner`` has a potential field to map in ``scenario``
-    (:func:`field_planner` would accept it); False too when it refuses the scene."""
-    try:
-        built = make_planner(planner, scenario)
-    except IapfError:  # e.g. a navigation function in a scene that is no sphere world
+    """True when the planner named ``planner`` declares a potential field and builds in
+    ``scenario`` (False when it declares none, or refuses the scene)."""
+    if not offers_field(planner):
         return False
-    return callable(getattr(built, "evaluate", None))
+    try:
+        make_planner(planner, scenario)
+    except IapfError:  # a field planner that refuses this scene
+        return False
+    return True
 
 
 def _neighbour_stack(a: FloatArray) -> FloatArray:

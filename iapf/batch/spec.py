@@ -17,7 +17,7 @@ from typing import Any, Final
 
 from iapf.batch.errors import BatchError
 from iapf.core.hashing import canonical_json, sha256_hex
-from iapf.sim.registry import planner_names, plant_names
+from iapf.sim.registry import check_scenario, planner_names, planner_params, plant_names
 from iapf.world.scenario import Scenario
 
 #: Bumped when the meaning of a description changes, so old stores are not reused silently.
@@ -74,6 +74,9 @@ class RunSpec:
             raise BatchError(
                 f"unknown plant {self.plant!r}; choose from {', '.join(plant_names())}"
             )
+        # The scenario's planners: sections, refused before any run when a value is bad.
+        check_scenario(self.scenario)
+        planner_params(self.planner, self.scenario)
 
     def description(self, *, with_plant: bool = True) -> dict[str, Any]:
         """The JSON-able description the hash is taken over."""

@@ -79,10 +79,11 @@ def applies(planner: str, scenario: Scenario) -> bool:
     """Whether ``planner`` can run ``scenario`` at all (its factory accepts it)."""
     if planner != "navigation-function":
         return True
-    from iapf.core.navfn import NavfnParams, sphere_world
+    from iapf.core.navfn import NAVIGATION_FUNCTION, sphere_world
+    from iapf.sim.declared import context_of, section_params
 
     try:
-        sphere_world(scenario, NavfnParams())
+        sphere_world(context_of(scenario, section_params(NAVIGATION_FUNCTION, scenario)))
     except IapfError:
         return False
     return True

@@ -1,13 +1,14 @@
 """Parameter sweeps: a grid over planner (and loop) parameters, applied to scenarios.
 
 A sweep axis is written ``NAME=V1,V2,...``. ``NAME`` is either qualified,
-``SECTION.FIELD`` with SECTION one of ``tapf``, ``iapf`` (the planners' parameters;
-``iapf-literal`` uses ``iapf``), ``controller``, ``simulation`` or ``physics``, or a
-bare field name such as ``xi``, ``r`` or ``n``. A bare name applies to the section of
-the run's own planner when that planner has the field (``xi`` sets TAPF's ξ in a TAPF
-run and IAPF's ξ in an IAPF run), else to the first loop section that has it. A run
-whose planner lacks a bare planner field (``n`` in a TAPF run) is left unchanged, and
-the grid's copies of it collapse into one run by hash.
+``SECTION.FIELD`` with SECTION a planner's section (each declared planner's, built in
+or a plug-in: ``tapf``, ``iapf``, which ``iapf-literal`` shares, ``dwa``, ...; see
+:class:`iapf.core.declare.PlannerDeclaration`), ``controller``, ``simulation`` or
+``physics``, or a bare field name such as ``xi``, ``r`` or ``n``. A bare name applies
+to the section of the run's own planner when that planner has the field (``xi`` sets
+TAPF's ξ in a TAPF run and IAPF's ξ in an IAPF run), else to the first loop section
+that has it. A run whose planner lacks a bare planner field (``n`` in a TAPF run) is
+left unchanged, and the grid's copies of it collapse into one run by hash.
 
 Overrides are applied by rebuilding the scenario from its mapping, so every value is
 validated exactly as in a scenario file (``n = 0.5`` is refused: n >= 1).
@@ -28,35 +29,45 @@ from iapf.batch.errors import SweepError
 from iapf.batch.spec import RunSpec, unique_specs
 from iapf.core.control import ControllerParams
 from iapf.core.errors import InputFileError
-from iapf.core.planners import IapfParams, TapfParams
+from iapf.sim.registry import RegistryError, declaration, planner_sections
 from iapf.world.caps import MAX_SWEEP_VALUES
 from iapf.world.scenario import Scenario, scenario_from_mapping
 from iapf.world.settings import PhysicsParams, SimulationParams
 
-#: Section name -> (path in the scenario mapping, parameter class).
-SECTIONS: Final[Mapping[str, tuple[tuple[str, ...], type]]] = MappingProxyType(
+#: The loop's sections: name -> (path in the scenario mapping, parameter class).
+LOOP_SECTIONS: Final[Mapping[str, tuple[tuple[str, ...], type]]] = MappingProxyType(
     {
-        "tapf": (("planners", "tapf"), TapfParams),
-        "iapf": (("planners", "iapf"), IapfParams),
         "controller": (("controller",), ControllerParams),
         "simulation": (("simulation",), SimulationParams),
         "physics": (("physics",), PhysicsParams),
     }
 )
-_PLANNER_SECTION: Final = MappingProxyType({"tapf": "tapf", "iapf": "iapf", "iapf-literal": "iapf"})
-_LOOP_SECTIONS: Final = ("controller", "simulation", "physics")
 #: A sweep value: a decimal number, optionally signed, with an optional exponent.
 _NUMBER: Final = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
 
 
+def sections() -> dict[str, tuple[tuple[str, ...], type]]:
+    """Every sweep section: each declared planner's (under ``planners``), then the loop's."""
+    planners = {s: (("planners", s), cls) for s, cls in planner_sections().items()}
+    return {**planners, **LOOP_SECTIONS}
+
+
+def _own_section(planner: str) -> str | None:
+    """The section of ``planner``'s parameters (None when it cannot be loaded)."""
+    try:
+        return declaration(planner).section
+    except RegistryError:
+        return None
+
+
 def _fields(section: str) -> list[str]:
-    cls = SECTIONS[section][1]
+    cls = sections()[section][1]
     return sorted(getattr(cls, "__pydantic_fields__", {}))
 
 
 def _all_names() -> list[str]:
-    qualified = [f"{s}.{f}" for s in SECTIONS for f in _fields(s)]
-    bare = sorted({f for s in SECTIONS for f in _fields(s)})
+    qualified = [f"{s}.{f}" for s in sections() for f in _fields(s)]
+    bare = sorted({f for s in sections() for f in _fields(s)})
     return bare + qualified
 
 
@@ -83,23 +94,24 @@ class SweepAxis:
 
 def check_name(name: str) -> None:
     """Raise :class:`SweepError` unless ``name`` is a known (bare or qualified) parameter."""
+    known = sections()
     if "." in name:
         section, _, field = name.partition(".")
-        if section not in SECTIONS:
+        if section not in known:
             raise SweepError(
-                f"unknown sweep section {section!r} in {name!r}; choose from {', '.join(SECTIONS)}"
+                f"unknown sweep section {section!r} in {name!r}; choose from {', '.join(known)}"
             )
         if field in _fields(section):
             return
-    elif any(name in _fields(s) for s in SECTIONS):
+    elif any(name in _fields(s) for s in known):
         return
     hint = difflib.get_close_matches(name, _all_names(), n=1)
-    bare = sorted({f for s in SECTIONS for f in _fields(s)})
+    bare = sorted({f for s in known for f in _fields(s)})
     raise SweepError(
         f"unknown sweep parameter {name!r}"
         + (f"; did you mean {hint[0]!r}?" if hint else "")
         + f" (parameters: {', '.join(bare)}; or SECTION.FIELD with SECTION in "
-        + f"{', '.join(SECTIONS)})"
+        + f"{', '.join(known)})"
     )
 
 
@@ -146,16 +158,15 @@ def check_axes(axes: Sequence[SweepAxis]) -> None:
 
 def resolve(name: str, planner: str) -> tuple[str, str] | None:
     """(section, field) that ``name`` sets in a run of ``planner``; None if not applicable."""
+    own = _own_section(planner)
     if "." in name:
         section, _, field = name.partition(".")
-        if section in _PLANNER_SECTION.values() and section != _PLANNER_SECTION.get(planner):
-            return None
+        if section not in LOOP_SECTIONS and section != own:
+            return None  # another planner's section
         return section, field
-    # A planner without a parameter section here (a plug-in) takes loop parameters only.
-    own = _PLANNER_SECTION.get(planner)
     if own is not None and name in _fields(own):
         return own, name
-    for section in _LOOP_SECTIONS:
+    for section in LOOP_SECTIONS:
         if name in _fields(section):
             return section, name
     return None
@@ -180,14 +191,17 @@ def apply_overrides(
     if not applied:
         return scenario, ()
     data: dict[str, Any] = scenario.model_dump(mode="json")
+    known = sections()
     for name, value in applied:
         target = resolve(name, planner)
         assert target is not None
-        path, _ = SECTIONS[target[0]]
+        path, cls = known[target[0]]
         node = data
         for key in path:
-            node = node[key]
-        node[target[1]] = value
+            node = node.setdefault(key, {})  # a planner's section the scenario lacks
+        annotation = cls.__pydantic_fields__[target[1]].annotation  # type: ignore[attr-defined]
+        whole = annotation is int and value.is_integer()  # 9.0 for an int field is 9
+        node[target[1]] = int(value) if whole else value
     where = "sweep " + ", ".join(f"{n}={v:g}" for n, v in applied)
     return scenario_from_mapping(data, f"{scenario.name} ({where})"), tuple(applied)
 

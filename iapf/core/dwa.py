@@ -19,12 +19,15 @@ published searches ``v >= 0``.
 from __future__ import annotations
 
 import math
-from typing import Any, ClassVar
+from dataclasses import replace
+from typing import ClassVar
 
 import numpy as np
 from pydantic.dataclasses import dataclass as pdataclass
 
 from iapf.core.control import Command, ControllerParams
+from iapf.core.declare import Offers, PlannerContext, PlannerDeclaration
+from iapf.core.errors import IapfError
 from iapf.core.footprint import Footprint
 from iapf.core.numerics import wrap_angle
 from iapf.core.params import STRICT, param
@@ -244,15 +247,33 @@ def _arc(
     return pose.x + dx, pose.y + dy, theta
 
 
-def make(scenario: Any) -> DwaPlanner:
-    """Factory: ``dwa`` for one run of ``scenario``: velocity limits from its controller,
-    acceleration and wheel limits from its robot spec."""
-    robot = scenario.robot
+def make(context: PlannerContext[DwaParams]) -> DwaPlanner:
+    """Factory: ``dwa`` for one run: velocity limits from the controller, acceleration
+    and wheel limits from the robot spec (a ``planners.dwa`` section that sets
+    ``accel_v`` or ``accel_omega`` is refused: the spec holds them)."""
+    robot, params = context.robot, context.params
+    default = DwaParams()
+    for name in ("accel_v", "accel_omega"):
+        if getattr(params, name) != getattr(default, name):
+            raise IapfError(
+                f"{context.scene}: planners.dwa.{name}: the acceleration limits are the robot "
+                "spec's (a_max, alpha_max); set them there"
+            )
     return DwaPlanner(
         robot.footprint_radius,
-        scenario.controller,
+        context.controller,
         robot.max_wheel_speed * robot.wheel_radius,
         0.5 * robot.track,
-        DwaParams(accel_v=robot.a_max, accel_omega=robot.alpha_max),
+        replace(params, accel_v=robot.a_max, accel_omega=robot.alpha_max),
         robot.footprint,
     )
+
+
+DWA: PlannerDeclaration[DwaParams] = PlannerDeclaration(
+    "dwa",
+    make,
+    DwaParams,
+    "command",
+    Offers(sizes=True, moving=True),
+    "The dynamic window approach (Fox et al. 1997), the footprint checked along each arc.",
+)

@@ -33,6 +33,7 @@ import numpy as np
 from numpy.typing import NDArray
 from pydantic.dataclasses import dataclass as pdataclass
 
+from iapf.core.declare import Offers, PlannerContext, PlannerDeclaration
 from iapf.core.errors import IapfError
 from iapf.core.params import STRICT, param
 from iapf.core.planning import ObstacleView, Output
@@ -147,16 +148,16 @@ class NavigationFunctionPlanner:
         return k * sx - 2.0 * gdx, k * sy - 2.0 * gdy
 
 
-def sphere_world(scenario: Any, params: NavfnParams) -> SphereWorld:
-    """The scenario as a sphere world, or :class:`NotASphereWorldError` saying why not."""
-    name = scenario.name
-    if any(o.moving for o in scenario.obstacles):
+def sphere_world(context: PlannerContext[NavfnParams]) -> SphereWorld:
+    """The run's scene as a sphere world, or :class:`NotASphereWorldError` saying why not."""
+    name, params = context.scene, context.params
+    if context.moving:
         raise NotASphereWorldError(
             f"navigation-function needs a static sphere world; {name} has moving obstacles"
         )
-    grow = scenario.robot.footprint_radius + params.safety
-    centres = tuple((float(o.centre[0]), float(o.centre[1])) for o in scenario.obstacles)
-    radii = tuple(float(o.radius) + grow for o in scenario.obstacles)
+    grow = context.robot.footprint_radius + params.safety
+    centres = tuple((float(x), float(y)) for x, y in context.obstacles.centres)
+    radii = tuple(float(r) + grow for r in context.obstacles.radii)
     for j in range(len(centres)):
         for i in range(j):
             if math.dist(centres[i], centres[j]) <= radii[i] + radii[j]:
@@ -164,8 +165,8 @@ def sphere_world(scenario: Any, params: NavfnParams) -> SphereWorld:
                     f"navigation-function needs disjoint obstacles; in {name} obstacles[{i}] and"
                     f" [{j}], grown by the robot's footprint, overlap"
                 )
-    start = (scenario.start.x, scenario.start.y)
-    goal = (scenario.goal.x, scenario.goal.y)
+    start = context.start[:2]
+    goal = context.goal
     for label, p in (("start", start), ("goal", goal)):
         for i, (c, r) in enumerate(zip(centres, radii, strict=True)):
             if math.dist(p, c) <= r:
@@ -190,8 +191,18 @@ def choose_kappa(world: SphereWorld, step: float) -> float:
     return KAPPA_LADDER[-1]
 
 
-def make(scenario: Any, params: NavfnParams | None = None) -> NavigationFunctionPlanner:
+def make(context: PlannerContext[NavfnParams]) -> NavigationFunctionPlanner:
     """Factory: refuses scenes that are not sphere worlds (:class:`NotASphereWorldError`)."""
-    params = params or NavfnParams()
-    world = sphere_world(scenario, params)
+    params = context.params
+    world = sphere_world(context)
     return NavigationFunctionPlanner(world, choose_kappa(world, params.check_step), params.swirl)
+
+
+NAVIGATION_FUNCTION: PlannerDeclaration[NavfnParams] = PlannerDeclaration(
+    "navigation-function",
+    make,
+    NavfnParams,
+    "force",
+    Offers(sizes=True, needs_map=True),
+    "Rimon and Koditschek's navigation function, in static sphere worlds only.",
+)

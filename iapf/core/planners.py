@@ -28,7 +28,8 @@ All three are force planners of the contract in :mod:`iapf.core.planning`
 (the paper's fields know no obstacle size; its influence radius ``r`` is a
 parameter). The field itself evaluates on Python floats (one robot,
 :meth:`force_at`) or on NumPy arrays (field maps and batches, :meth:`evaluate`,
-:meth:`force_array`) with the same code. The registry builds them by name
+:meth:`force_array`) with the same code. Each is declared at the end of this module
+(:data:`TAPF`, :data:`IAPF`, :data:`IAPF_LITERAL`); the registry builds them by name
 (:mod:`iapf.sim.registry`).
 """
 
@@ -43,6 +44,7 @@ from numpy.typing import NDArray
 from pydantic.dataclasses import dataclass as pdataclass
 
 from iapf.core import fastpath, fields
+from iapf.core.declare import Offers, PlannerContext, PlannerDeclaration, Style
 from iapf.core.fields import Num, Term
 from iapf.core.numerics import ARRAY, SCALAR, Ops
 from iapf.core.params import STRICT, param
@@ -297,3 +299,51 @@ class IapfPlanner(_PlannerBase):
             reach = 0.5 * gap * self.params.virtual_reach + r
             term = self._obstacle(q, mid, factor, 1.0, reach, ops, gated=True)
         return term.scaled(active)
+
+
+def make_tapf(context: PlannerContext[TapfParams]) -> TapfPlanner:
+    """Khatib's APF (Eq. 1-3) with the scenario's ``planners.tapf``."""
+    return TapfPlanner(context.params, context.sizes)
+
+
+def make_iapf(context: PlannerContext[IapfParams]) -> IapfPlanner:
+    """The improved APF, working variant, with the scenario's ``planners.iapf``."""
+    return IapfPlanner(context.params, "working", context.sizes)
+
+
+def make_iapf_literal(context: PlannerContext[IapfParams]) -> IapfPlanner:
+    """The improved APF exactly as printed (Eq. 4-8), with the scenario's ``planners.iapf``."""
+    return IapfPlanner(context.params, "literal", context.sizes)
+
+
+#: The paper's fields: a potential to map; sizes only with ``obstacle_size`` set.
+_PAPER_OFFERS = Offers(field=True)
+
+TAPF: PlannerDeclaration[TapfParams] = PlannerDeclaration(
+    "tapf",
+    make_tapf,
+    TapfParams,
+    "force",
+    _PAPER_OFFERS,
+    "Khatib's APF (Eq. 1-3), the paper's baseline.",
+    style=Style("tab:red", "TAPF"),
+)
+IAPF: PlannerDeclaration[IapfParams] = PlannerDeclaration(
+    "iapf",
+    make_iapf,
+    IapfParams,
+    "force",
+    _PAPER_OFFERS,
+    "The improved APF (Eq. 4-8), working variant (docs/interpretation.md).",
+    style=Style("tab:blue", "IAPF"),
+)
+IAPF_LITERAL: PlannerDeclaration[IapfParams] = PlannerDeclaration(
+    "iapf-literal",
+    make_iapf_literal,
+    IapfParams,
+    "force",
+    _PAPER_OFFERS,
+    "The improved APF exactly as printed (Eq. 4-8).",
+    section="iapf",
+    style=Style("tab:green", "IAPF (literal)"),
+)

@@ -40,12 +40,13 @@ per-run state (the sides chosen, the escape mode) and is built per run by
 from __future__ import annotations
 
 import math
-from typing import Any, ClassVar
+from typing import ClassVar
 
 from pydantic.dataclasses import dataclass as pdataclass
 
 from iapf.core.clearance import Geometry, build_geometry
 from iapf.core.control import Command, ControllerParams, polar_law
+from iapf.core.declare import Offers, PlannerContext, PlannerDeclaration
 from iapf.core.params import STRICT, param
 from iapf.core.planning import ObstacleView, Output, Pose
 from iapf.core.robust_escape import Escape, blocking_side
@@ -202,12 +203,9 @@ class RobustPlanner:
         return self.shield.filter(pose, Command(v, omega), obstacles)
 
 
-def make(scenario: Any) -> RobustPlanner:
-    """Factory: ``iapf-robust`` (a size-aware field with swept moving obstacles, an
-    escape and a collision shield) for one run of ``scenario``, limits from its robot
-    spec (an :class:`iapf.world.scenario.Scenario`; typed loosely so the core imports
-    no world)."""
-    robot, ctrl = scenario.robot, scenario.controller
+def make(context: PlannerContext[RobustParams]) -> RobustPlanner:
+    """Factory: ``iapf-robust`` for one run, limits from the robot spec and the controller."""
+    robot, ctrl = context.robot, context.controller
     outline = robot.footprint
     motion = Motion(
         footprint=robot.footprint_radius,
@@ -222,4 +220,14 @@ def make(scenario: Any) -> RobustPlanner:
     )
     # A box footprint: the field keeps its inscribed circle clear (the robot can pass
     # wherever that fits at some heading) and the shield checks the box itself.
-    return RobustPlanner(outline.inscribed, ctrl, motion=motion)
+    return RobustPlanner(outline.inscribed, ctrl, context.params, motion=motion)
+
+
+ROBUST: PlannerDeclaration[RobustParams] = PlannerDeclaration(
+    "iapf-robust",
+    make,
+    RobustParams,
+    "command",
+    Offers(sizes=True, moving=True),
+    "A size-aware field with swept moving obstacles, an escape and a collision shield.",
+)

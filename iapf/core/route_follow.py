@@ -41,12 +41,13 @@ the Jackal's 0.508 x 0.430 m box, against 0.333 m for its bounding circle).
 from __future__ import annotations
 
 import math
-from typing import Any, ClassVar
+from typing import ClassVar
 
 import numpy as np
 from pydantic.dataclasses import dataclass as pdataclass
 
 from iapf.core.control import Command, ControllerParams, polar_law
+from iapf.core.declare import Offers, PlannerContext, PlannerDeclaration, RobotView
 from iapf.core.dwa import DwaParams, DwaPlanner
 from iapf.core.footprint import Footprint
 from iapf.core.params import STRICT, param
@@ -91,17 +92,17 @@ class RouteFieldParams:
 _NEAR_SLACK = 1e-9
 
 
-def half_width(robot: Any) -> float:
+def half_width(robot: RobotView) -> float:
     """Half the robot's width [m]: the radius of the largest circle inside its footprint
     (half the box's width, or the circle's radius)."""
     return float(robot.footprint.inscribed)
 
 
-def top_speed(scenario: Any) -> float:
+def top_speed(context: PlannerContext[FollowParams]) -> float:
     """Fastest forward speed [m/s]: the controller's, the spec's and the wheels' limits."""
-    robot = scenario.robot
+    robot = context.robot
     return float(
-        min(scenario.controller.v_max, robot.v_max, robot.max_wheel_speed * robot.wheel_radius)
+        min(context.controller.v_max, robot.v_max, robot.max_wheel_speed * robot.wheel_radius)
     )
 
 
@@ -156,26 +157,26 @@ class RouteTracker:
         return min(along, near)
 
 
-def _tracker(scenario: Any, params: FollowParams, route_params: RouteParams) -> RouteTracker:
-    """Plan the route of ``scenario`` (its obstacles at t = 0) and track it."""
-    robot = scenario.robot
-    centres = np.array([o.centre for o in scenario.obstacles], dtype=float).reshape(-1, 2)
-    radii = np.array([o.radius for o in scenario.obstacles], dtype=float)
+def _tracker(context: PlannerContext[FollowParams], route_params: RouteParams) -> RouteTracker:
+    """Plan the route of the run (its obstacles at t = 0) and track it."""
+    robot, params = context.robot, context.params
+    centres = np.array(context.obstacles.centres, dtype=float).reshape(-1, 2)
+    radii = np.array(context.obstacles.radii, dtype=float)
     width = half_width(robot)
-    v_max = top_speed(scenario)
-    start = (scenario.start.x, scenario.start.y)
-    goal = (scenario.goal.x, scenario.goal.y)
+    v_max = top_speed(context)
+    start = context.start[:2]
+    goal = context.goal
     route = plan_route(start, goal, centres, radii, width, v_max, route_params)
     return RouteTracker(route, width, v_max, robot.a_max, params, robot.footprint)
 
 
-def _follow_controller(scenario: Any, params: FollowParams) -> ControllerParams:
-    ctrl = scenario.controller
+def _follow_controller(context: PlannerContext[FollowParams]) -> ControllerParams:
+    ctrl, params = context.controller, context.params
     return ControllerParams(
         k_rho=ctrl.k_rho,
         k_alpha=params.heading_gain,
-        v_max=top_speed(scenario),
-        omega_max=min(ctrl.omega_max, scenario.robot.omega_max),
+        v_max=top_speed(context),
+        omega_max=min(ctrl.omega_max, context.robot.omega_max),
         goal_tolerance=ctrl.goal_tolerance,
         law=ctrl.law,
     )
@@ -270,15 +271,15 @@ class RouteDwaPlanner:
         return self._held
 
 
-def _motion(scenario: Any) -> Motion:
+def _motion(context: PlannerContext[FollowParams]) -> Motion:
     """The shield's limits; it rolls out the robot's footprint (its box, if it has one)."""
-    robot, ctrl = scenario.robot, scenario.controller
+    robot, ctrl = context.robot, context.controller
     outline = robot.footprint
     return Motion(
         footprint=outline.radius,
         half_length=outline.half_length,
         half_width=outline.half_width,
-        v_max=top_speed(scenario),
+        v_max=top_speed(context),
         omega_max=min(ctrl.omega_max, robot.omega_max),
         a_max=robot.a_max,
         alpha_max=robot.alpha_max,
@@ -287,25 +288,25 @@ def _motion(scenario: Any) -> Motion:
     )
 
 
-def make_iapf(scenario: Any) -> RouteIapfPlanner:
+def make_iapf(context: PlannerContext[FollowParams]) -> RouteIapfPlanner:
     """Factory: ``route-iapf``, a route over the known map (Dijkstra on a grid
     inflated by the robot's half-width, shortcut) followed by a size-aware potential
     field with a lookahead point of the route as its moving goal, and a collision shield."""
-    params = FollowParams()
-    tracker = _tracker(scenario, params, RouteParams())
-    shield = Shield(_motion(scenario), ShieldParams(horizon=params.shield_horizon))
-    return RouteIapfPlanner(tracker, _follow_controller(scenario, params), shield)
+    params = context.params
+    tracker = _tracker(context, RouteParams())
+    shield = Shield(_motion(context), ShieldParams(horizon=params.shield_horizon))
+    return RouteIapfPlanner(tracker, _follow_controller(context), shield)
 
 
-def make_dwa(scenario: Any) -> RouteDwaPlanner:
+def make_dwa(context: PlannerContext[FollowParams]) -> RouteDwaPlanner:
     """Factory: ``route-dwa``, the same route followed by the dynamic window approach
     aiming at a lookahead point of the route."""
-    params = FollowParams()
-    tracker = _tracker(scenario, params, RouteParams())
-    robot = scenario.robot
+    params = context.params
+    tracker = _tracker(context, RouteParams())
+    robot = context.robot
     dwa = DwaPlanner(
         tracker.half_width,
-        _follow_controller(scenario, params),
+        _follow_controller(context),
         robot.max_wheel_speed * robot.wheel_radius,
         0.5 * robot.track,
         DwaParams(
@@ -317,3 +318,24 @@ def make_dwa(scenario: Any) -> RouteDwaPlanner:
         robot.footprint,
     )
     return RouteDwaPlanner(tracker, dwa)
+
+
+#: The route followers plan over the obstacles they are built with: a map.
+_ROUTE_OFFERS = Offers(sizes=True, needs_map=True)
+
+ROUTE_IAPF: PlannerDeclaration[FollowParams] = PlannerDeclaration(
+    "route-iapf",
+    make_iapf,
+    FollowParams,
+    "command",
+    _ROUTE_OFFERS,
+    "A route over the known map followed by a size-aware field and a collision shield.",
+)
+ROUTE_DWA: PlannerDeclaration[FollowParams] = PlannerDeclaration(
+    "route-dwa",
+    make_dwa,
+    FollowParams,
+    "command",
+    _ROUTE_OFFERS,
+    "The same route followed by the dynamic window approach.",
+)

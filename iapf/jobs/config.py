@@ -118,7 +118,7 @@ class _PlannersAndPlants(BaseModel):
     def _planners(cls, value: tuple[str, ...]) -> tuple[str, ...]:
         names = _known(value, planner_names(), "planner")
         for name in names:  # a broken or clashing plug-in is refused before any run
-            registry.PLANNERS.factory(name)
+            registry.declaration(name)
         return names
 
     @field_validator("plants", check_fields=False)

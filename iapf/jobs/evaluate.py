@@ -136,7 +136,7 @@ def write_figures(
     for scene in dict((s.stem, s) for s in scenes).values():
         for planner in planners:
             if not has_field(planner, scene.scenario):
-                continue  # a command planner (dwa, iapf-robust, a plug-in): no field to map
+                continue  # it declares no field to map (dwa, iapf-robust, ...), or refuses it
             name = f"field_{scene.stem}_{slug(planner)}.png"
             written.append(plots.field_map(scene.scenario, planner, fig_dir / name))
     ideal = {

@@ -12,18 +12,12 @@ from matplotlib.figure import Figure
 
 from iapf.core.outfile import open_binary_output
 from iapf.core.text import visible
+from iapf.sim.registry import RegistryError, declaration
 
 #: Default resolution of saved figures [dots per inch].
 DPI = 120
 
-#: Colour and legend label per planner; others get the cycle in :data:`_EXTRA_COLOURS`.
-PLANNER_STYLE: Mapping[str, tuple[str, str]] = MappingProxyType(
-    {
-        "tapf": ("tab:red", "TAPF"),
-        "iapf": ("tab:blue", "IAPF"),
-        "iapf-literal": ("tab:green", "IAPF (literal)"),
-    }
-)
+#: Colours of the planners that declare no style (:class:`iapf.core.declare.Style`).
 _EXTRA_COLOURS = ("tab:purple", "tab:orange", "tab:brown", "tab:pink", "tab:olive", "tab:cyan")
 
 OBSTACLE_COLOUR = "0.35"
@@ -52,9 +46,14 @@ def plain(text: str) -> str:
 
 
 def planner_style(planner: str, index: int) -> tuple[str, str]:
-    """Colour and label for ``planner`` (``index`` picks a colour for unknown ones)."""
-    if planner in PLANNER_STYLE:
-        return PLANNER_STYLE[planner]
+    """Colour and label for ``planner``: its declared style, else a colour of the cycle
+    picked by ``index`` and its name (also for a name that no longer loads)."""
+    try:
+        style = declaration(planner).style
+    except RegistryError:
+        style = None
+    if style is not None:
+        return style.colour, style.label
     return _EXTRA_COLOURS[index % len(_EXTRA_COLOURS)], planner
 
 

@@ -7,8 +7,8 @@ every control step, and shows the planner the tracked obstacles of the latest sc
 unchanged.
 
 A planner built by name is built from the scenario with no obstacles: nothing of the
-truth reaches it. The planners that plan over a map when built
-(:data:`iapf.sim.registry.MAP_PLANNERS`) are built instead from the map the scans have
+truth reaches it. The planners that declare they need a map
+(:func:`iapf.sim.registry.needs_map`) are built instead from the map the scans have
 made so far (:class:`ScanMap`, an occupancy grid), and built again every
 ``replan`` seconds while the map grows.
 """
@@ -25,7 +25,7 @@ from pydantic.dataclasses import dataclass as pydantic_dataclass
 from iapf.core.params import STRICT, param
 from iapf.core.planning import ObstacleView, Planner
 from iapf.sim.perception import PerceptionParams, Tracker
-from iapf.sim.registry import MAP_PLANNERS, make_planner
+from iapf.sim.registry import make_planner, needs_map
 from iapf.sim.scanning import ScanningPlant
 from iapf.world.lidar import Scan
 from iapf.world.scenario import Obstacle, Scenario
@@ -127,6 +127,7 @@ class LaserSight:
     def __init__(self, scenario: Scenario, planner: Planner | str) -> None:
         self.scenario = scenario
         self.name = planner if isinstance(planner, str) else None
+        self.mapped = self.name is not None and needs_map(self.name)
         self.map = ScanMap(MapParams())
         self.tracker = Tracker(scenario.lidar, PerceptionParams())
         self.period = scenario.lidar.period
@@ -157,7 +158,7 @@ class LaserSight:
             self._grown |= self.map.add(scan) > 0
             while self._next <= t + 1e-9:
                 self._next += self.period
-            if self.name in MAP_PLANNERS and self._grown and t + 1e-9 >= self._replan_at:
+            if self.mapped and self._grown and t + 1e-9 >= self._replan_at:
                 self.planner = self._build()
                 self._grown = False
                 self._replan_at = t + self.map.params.replan
@@ -181,5 +182,5 @@ class LaserSight:
 
     def _build(self) -> Planner:
         assert self.name is not None
-        known = self.map.obstacles() if self.name in MAP_PLANNERS else ()
+        known = self.map.obstacles() if self.mapped else ()
         return make_planner(self.name, self.scenario.model_copy(update={"obstacles": known}))

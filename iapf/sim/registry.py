@@ -1,20 +1,23 @@
 """Planners and plants by name: a table of built-ins, and entry points for the rest.
 
 A name is what the command line (``--planner``, ``--plant``), batch descriptions and
-run records use. Each name maps to a *factory*, given as ``"module:attribute"`` and
-imported only when that name is built, so ``iapf.sim`` never imports
-``iapf.physics`` (nor pybullet) until the bullet plant is asked for:
+run records use. Each name maps to a target given as ``"module:attribute"`` and
+imported only when that name is used:
 
-- a planner factory takes the validated :class:`~iapf.world.scenario.Scenario` and
-  returns a planner of the contract in :mod:`iapf.core.planning`;
-- a plant factory takes keyword options (``gui=True``, say) and returns a plant of
-  the contract in :mod:`iapf.sim.plant`.
+- a planner's target is its :class:`~iapf.core.declare.PlannerDeclaration` (name,
+  factory, parameter type, output, offers); :func:`make_planner` validates the
+  scenario's section of it, builds the factory's context and checks the planner;
+- a plant's target is a factory that takes keyword options (``gui=True``, say) and
+  returns a plant of the contract in :mod:`iapf.sim.plant`.
 
 Built-ins are the tables :data:`BUILTIN_PLANNERS` and :data:`BUILTIN_PLANTS`: adding
 one is one line there. Other distributions add theirs through the entry point groups
 :data:`PLANNER_GROUP` (``iapf.planners``) and :data:`PLANT_GROUP` (``iapf.plants``):
-the entry point's name is the planner's or plant's name. ``docs/plugins.md`` has
-the contracts and an example.
+the entry point's name is the planner's or plant's name. The physics plants are
+entry points of this package's own distribution (``pyproject.toml``), as a plug-in's
+would be, so nothing here names a module of ``iapf.physics`` and nothing imports
+pybullet until the bullet plant is asked for. ``docs/plugins.md`` has the contracts
+and an example.
 
 Every failure is a :class:`RegistryError` with a one-line message: an unknown name,
 a name claimed twice (two distributions, or one shadowing a built-in: the name is
@@ -37,47 +40,41 @@ from functools import cache
 from types import MappingProxyType
 from typing import Any, Final, cast
 
+from iapf.core.declare import PlannerDeclaration
 from iapf.core.errors import IapfError
 from iapf.core.planning import Planner
+from iapf.sim.declared import check_sections, context_of, section_params
 from iapf.sim.plant import Plant
-from iapf.world.scenario import Goal, Pose, Scenario
+from iapf.world.scenario import Scenario
 
 PLANNER_GROUP: Final = "iapf.planners"
 PLANT_GROUP: Final = "iapf.plants"
 
-#: Built-in planners: name -> ``"module:attribute"`` of a factory ``f(scenario)``.
+#: Built-in planners: name -> ``"module:attribute"`` of its declaration.
 BUILTIN_PLANNERS: Final[Mapping[str, str]] = MappingProxyType(
     {
-        "tapf": "iapf.sim.factories:tapf",
-        "iapf": "iapf.sim.factories:iapf",
-        "iapf-literal": "iapf.sim.factories:iapf_literal",
-        "iapf-robust": "iapf.core.robust:make",
-        "dwa": "iapf.core.dwa:make",
-        "navigation-function": "iapf.core.navfn:make",
-        "route-iapf": "iapf.core.route_follow:make_iapf",
-        "route-dwa": "iapf.core.route_follow:make_dwa",
+        "tapf": "iapf.core.planners:TAPF",
+        "iapf": "iapf.core.planners:IAPF",
+        "iapf-literal": "iapf.core.planners:IAPF_LITERAL",
+        "iapf-robust": "iapf.core.robust:ROBUST",
+        "dwa": "iapf.core.dwa:DWA",
+        "navigation-function": "iapf.core.navfn:NAVIGATION_FUNCTION",
+        "route-iapf": "iapf.core.route_follow:ROUTE_IAPF",
+        "route-dwa": "iapf.core.route_follow:ROUTE_DWA",
     }
 )
 
-#: Planners that plan over the obstacles they are built with (a map): under
-#: ``sensing: lidar`` they are built from the map of the scans so far, and rebuilt
-#: as it grows (:mod:`iapf.sim.laser_sight`).
-MAP_PLANNERS: Final = frozenset({"route-iapf", "route-dwa", "navigation-function"})
-
-#: Built-in plants: name -> ``"module:attribute"`` of a factory ``f(**options)``.
+#: Plants built into this module's layer: name -> ``"module:attribute"`` of a factory
+#: ``f(**options)``. The physics plants are entry points of the iapf distribution.
 BUILTIN_PLANTS: Final[Mapping[str, str]] = MappingProxyType(
-    {
-        "kinematic": "iapf.sim.plant:KinematicPlant",
-        "bullet": "iapf.physics.bullet_plant:BulletPlant",
-        "mujoco": "iapf.physics_mujoco:MujocoPlant",
-    }
+    {"kinematic": "iapf.sim.plant:KinematicPlant"}
 )
 
 #: The default lists of names, each written once; jobs and the command line read them here.
 #: The plant every physics run is compared with (the ideal unicycle).
 IDEAL_PLANT: Final = "kinematic"
-#: Every built-in plant, the ideal first (``evaluate``'s and ``barn``'s default).
-ALL_PLANTS: Final = tuple(BUILTIN_PLANTS)
+#: Every plant of the package, the ideal first (``evaluate``'s and ``barn``'s default): see
+#: :data:`ALL_PLANTS` below, read from the distribution's entry points.
 #: The ideal and the default physics plant (``batch``'s and ``study``'s default).
 PAIR_PLANTS: Final = (IDEAL_PLANT, "bullet")
 #: The paper's two planners (``batch``'s default).
@@ -141,6 +138,23 @@ def _discover(group: str, path: tuple[str, ...] | None) -> tuple[Entry, ...]:
             if point.group == group:
                 found.append(Entry(point.name, point.value, f"distribution {name} {dist.version}"))
     return tuple(found)
+
+
+#: The distribution whose ``iapf.plants`` entry points are the package's own plants.
+OWN_DISTRIBUTION: Final = "iapf"
+
+
+def _own_plants() -> tuple[str, ...]:
+    own = [
+        e.name
+        for e in _discover(PLANT_GROUP, None)
+        if e.origin.startswith(f"distribution {OWN_DISTRIBUTION} ")
+    ]
+    return (*BUILTIN_PLANTS, *sorted(own))
+
+
+#: Every plant of the package, the ideal first (``evaluate``'s and ``barn``'s default).
+ALL_PLANTS: Final = _own_plants()
 
 
 @dataclass(frozen=True)
@@ -209,18 +223,24 @@ class Registry:
         """Raise :class:`RegistryError` unless ``name`` names exactly one factory."""
         self.entry(name)
 
-    def factory(self, name: str) -> Callable[..., Any]:
-        """Import and return the factory of ``name`` (see :meth:`entry` for the errors)."""
+    def load(self, name: str) -> object:
+        """Import and return the target of ``name`` (see :meth:`entry` for the errors)."""
         entry = self.entry(name)
         where = f"{self.kind} {name!r} = {entry.describe()}"
         if not _TARGET.fullmatch(entry.target.replace(" ", "")):
-            raise RegistryError(f"{where}: the factory must be given as 'module:attribute'")
+            raise RegistryError(f"{where}: the target must be given as 'module:attribute'")
         module_name, _, attribute = entry.target.replace(" ", "").partition(":")
         try:
-            found = operator.attrgetter(attribute)(importlib.import_module(module_name))
+            found: object = operator.attrgetter(attribute)(importlib.import_module(module_name))
         except Exception as exc:  # whatever the import raised, the user gets one line
             raise RegistryError(f"{where} cannot be loaded: {_one_line(exc)}") from None
+        return found
+
+    def factory(self, name: str) -> Callable[..., Any]:
+        """Import and return the factory of ``name`` (see :meth:`entry` for the errors)."""
+        found = self.load(name)
         if not callable(found):
+            where = f"{self.kind} {name!r} = {self.entry(name).describe()}"
             raise RegistryError(f"{where} is not a callable factory (it is {type(found).__name__})")
         return cast(Callable[..., Any], found)
 
@@ -233,7 +253,11 @@ class Registry:
             See :meth:`factory`; or the factory does not take these arguments, raises,
             or returns something that does not keep the contract.
         """
-        factory = self.factory(name)
+        return self.call(name, self.factory(name), *args, **options)
+
+    def call(self, name: str, factory: Callable[..., Any], *args: Any, **options: Any) -> Any:
+        """``factory(*args, **options)`` for ``name``, its failures and its result checked
+        as :meth:`build` says."""
         try:
             inspect.signature(factory).bind(*args, **options)
         except TypeError as exc:
@@ -319,9 +343,97 @@ def plant_names() -> tuple[str, ...]:
     return PLANTS.names()
 
 
-def make_planner(name: str, scenario: Scenario) -> Planner:
-    """Build the planner ``name`` for ``scenario`` (its parameters come from there)."""
-    return cast(Planner, PLANNERS.build(name, scenario))
+def declaration(name: str, registry: Registry | None = None) -> PlannerDeclaration[Any]:
+    """The declaration of planner ``name`` (imported on first use).
+
+    Raises
+    ------
+    RegistryError
+        Unknown or ambiguous name, a target that cannot be loaded, not a
+        :class:`~iapf.core.declare.PlannerDeclaration`, or declaring another name.
+    """
+    planners = registry or PLANNERS
+    found = planners.load(name)
+    where = f"planner {name!r} = {planners.entry(name).describe()}"
+    if not isinstance(found, PlannerDeclaration):
+        raise RegistryError(
+            f"{where} is a {type(found).__name__}, not an iapf.api.PlannerDeclaration"
+        )
+    if found.name != name:
+        raise RegistryError(f"{where} declares the name {found.name!r}; it must be {name!r}")
+    return found
+
+
+def needs_map(name: str) -> bool:
+    """Whether planner ``name`` plans over the obstacles it is built with (a map): under
+    ``sensing: lidar`` it is built from the map of the scans so far, and rebuilt as it
+    grows (:mod:`iapf.sim.laser_sight`)."""
+    return declaration(name).offers.needs_map
+
+
+def offers_field(name: str) -> bool:
+    """Whether planner ``name`` declares a potential field to map (``iapf field``)."""
+    return declaration(name).offers.field
+
+
+def planner_sections(registry: Registry | None = None) -> dict[str, type]:
+    """Every declared ``planners:`` section and its parameter type (a name that fails
+    to load is left out: it fails with its own message when a run names it)."""
+    planners = registry or PLANNERS
+    sections: dict[str, type] = {}
+    for name in planners.names():
+        try:
+            found = declaration(name, planners)
+        except RegistryError:
+            continue
+        sections.setdefault(found.section, found.params)
+    return sections
+
+
+def check_scenario(scenario: Scenario, registry: Registry | None = None) -> None:
+    """Refuse a ``planners:`` section of ``scenario`` that no declared planner reads
+    (:class:`~iapf.core.errors.InputFileError` naming the file and the section)."""
+    planners = registry or PLANNERS
+    if set(scenario.planners.sections()) - set(planners.names()):
+        check_sections(scenario, planner_sections(planners))
+
+
+def planner_params(name: str, scenario: Scenario) -> object:
+    """The parameters of planner ``name`` in ``scenario`` (its section, validated)."""
+    return section_params(declaration(name), scenario)
+
+
+def make_planner(name: str, scenario: Scenario, registry: Registry | None = None) -> Planner:
+    """Build the planner ``name`` for ``scenario`` (from ``registry``, :data:`PLANNERS`
+    when None).
+
+    Its parameters are the scenario's section of it, validated as its declared type;
+    the factory gets the :class:`~iapf.core.declare.PlannerContext` of the run.
+
+    Raises
+    ------
+    RegistryError
+        See :func:`declaration`; the factory raises, or its planner breaks the
+        contract or is not of the declared output.
+    iapf.core.errors.InputFileError
+        The scenario's section of the planner is invalid.
+    """
+    planners = registry or PLANNERS
+    found = declaration(name, planners)
+    check_scenario(scenario, planners)
+    context = context_of(scenario, section_params(found, scenario))
+    made = cast(Planner, planners.call(name, found.factory, context))
+    if made.output != found.output:
+        raise RegistryError(
+            f"planner {name!r} declares output {found.output!r} but its factory returned a "
+            f"{type(made).__name__} with output {made.output!r}"
+        )
+    if found.offers.field and not callable(getattr(made, "evaluate", None)):
+        raise RegistryError(
+            f"planner {name!r} declares a field to map but its {type(made).__name__} has no "
+            "evaluate(points, goal, centres) method"
+        )
+    return made
 
 
 def make_plant(name: str, **options: Any) -> Plant:
@@ -350,20 +462,27 @@ def refresh() -> None:
 
 
 def builtin_table() -> str:
-    """The Markdown table of the built-in planners and plants, for ``docs/plugins.md``.
+    """The Markdown tables of the package's planners and plants, for ``docs/plugins.md``.
 
-    Loads every built-in factory (the bullet plant's imports pybullet) and builds each
-    planner once, to read its ``output``.
+    Read from each planner's declaration, and from each plant factory's docstring (the
+    bullet plant's import loads pybullet).
     """
-    probe = Scenario(name="probe", start=Pose(x=0.0, y=0.0), goal=Goal(x=1.0, y=0.0))
-    rows = ["| kind | name | output | factory | what it is |", "| --- | --- | --- | --- | --- |"]
-    for registry in (PLANNERS, PLANTS):
-        for name, target in registry.builtins.items():
-            factory = registry.factory(name)
-            output = "-"
-            if registry is PLANNERS:
-                output = f"`{make_planner(name, probe).output}`"
-            summary = (inspect.getdoc(factory) or "").split("\n\n")[0].replace("\n", " ")
-            summary = re.sub(r":\w+:`", "`", summary).replace("``", "`")  # reST to Markdown
-            rows.append(f"| {registry.kind} | `{name}` | {output} | `{target}` | {summary} |")
+    rows = [
+        "| planner | output | offers | parameters (`planners:` section) | declaration "
+        "| what it is |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
+    for name, target in PLANNERS.builtins.items():
+        found = declaration(name)
+        offers = ", ".join(found.offers.names()) or "-"
+        params = f"`{found.params.__name__}` (`{found.section}`)"
+        rows.append(
+            f"| `{name}` | `{found.output}` | {offers} | {params} | `{target}` | {found.summary} |"
+        )
+    rows += ["", "| plant | factory | what it is |", "| --- | --- | --- |"]
+    for name in ALL_PLANTS:
+        factory = PLANTS.factory(name)
+        summary = (inspect.getdoc(factory) or "").split("\n\n")[0].replace("\n", " ")
+        summary = re.sub(r":\w+:`", "`", summary).replace("``", "`")  # reST to Markdown
+        rows.append(f"| `{name}` | `{PLANTS.entry(name).target}` | {summary} |")
     return "\n".join(rows) + "\n"

@@ -36,6 +36,7 @@ from pydantic import (
     BaseModel,
     ConfigDict,
     Field,
+    PrivateAttr,
     ValidationInfo,
     field_validator,
     model_validator,
@@ -101,11 +102,36 @@ class Obstacle(BaseModel):
 
 
 class PlannerSettings(BaseModel):
-    """Per-planner parameters; ``iapf`` and ``iapf-literal`` share ``iapf``."""
+    """Per-planner parameters, one section per declared planner
+    (:class:`iapf.core.declare.PlannerDeclaration`'s ``section``).
 
-    model_config = _MODEL_CONFIG
+    The paper's two sections are typed here (``iapf`` and ``iapf-literal`` share
+    ``iapf``) and always written out; any other section is kept as given, a mapping of
+    parameter names to plain values, and validated as the declared parameter type of
+    its planner when a run names it (:func:`iapf.sim.declared.section_params`).
+    """
+
+    model_config = ConfigDict(extra="allow", allow_inf_nan=False, frozen=True)
     tapf: TapfParams = TapfParams()
     iapf: IapfParams = IapfParams()
+
+    @model_validator(mode="after")
+    def _check_sections(self) -> PlannerSettings:
+        for key, value in (self.model_extra or {}).items():
+            if not isinstance(value, dict) or not all(isinstance(k, str) for k in value):
+                raise FieldValueError(key, "must be a mapping of parameter names to values")
+        return self
+
+    def given(self, section: str) -> Any:
+        """The section ``section`` as held: a parameter object (``tapf``, ``iapf``), a
+        mapping as given, or None when the scenario has none."""
+        if section in type(self).model_fields:
+            return getattr(self, section)
+        return (self.model_extra or {}).get(section)
+
+    def sections(self) -> tuple[str, ...]:
+        """The sections other than the paper's two, as given."""
+        return tuple(self.model_extra or {})
 
 
 class Scenario(BaseModel):
@@ -135,6 +161,12 @@ class Scenario(BaseModel):
     #: What the planner is shown of the obstacles: the truth, or what the laser sees.
     sensing: Literal["truth", "lidar"] = "truth"
     lidar: LidarParams = LidarParams()
+    _source: str | None = PrivateAttr(None)
+
+    @property
+    def source(self) -> str:
+        """The file (or description) this scenario was read from; its name otherwise."""
+        return self._source or self.name
 
     @field_validator("robot", mode="before")
     @classmethod
@@ -230,6 +262,7 @@ def scenario_from_mapping(data: dict[str, Any], path: Path | str = "<mapping>") 
     """
     context = {"base_dir": Path(path).parent, "source": str(path)}
     scenario: Scenario = validate_strict(Scenario, data, path, context)
+    scenario._source = str(path)
     return scenario
 
 

@@ -23,10 +23,9 @@ from hypothesis import strategies as st
 
 from iapf.cli import main
 from iapf.core.clearance import build_geometry
-from iapf.core.robust import make
 from iapf.core.robust_escape import blocking_side
 from iapf.sim.loop import simulate
-from iapf.sim.registry import make_plant
+from iapf.sim.registry import make_planner, make_plant
 from iapf.world.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -92,7 +91,7 @@ def test_the_crossing_scene_ends_stuck_when_the_robot_passes_in_front() -> None:
     reach: nothing to outrun), the scene ends as reported, the robot running ahead of
     the obstacle along its motion."""
     scene = load_scenario(CROSSING)
-    planner = make(scene)
+    planner = make_planner("iapf-robust", scene)
     planner.reach = planner.escape.reach = math.inf
     result = simulate(scene, planner, make_plant("kinematic"))
     assert result.reason.value == "stuck"

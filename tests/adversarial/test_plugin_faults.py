@@ -18,6 +18,7 @@ TOYS = """
 import math
 import sys
 
+from iapf.api import NoParams, PlannerDeclaration
 from iapf.sim.plant import KinematicPlant
 
 
@@ -35,12 +36,10 @@ class _Planner:
         return (0.5, 0.0)
 
 
-def exits(scenario):
-    return _Planner("exits", "exit")
-
-
-def raises(scenario):
-    return _Planner("raises", "raise")
+EXITS = PlannerDeclaration("exits", lambda context: _Planner("exits", "exit"), NoParams, "command")
+RAISES = PlannerDeclaration(
+    "raises", lambda context: _Planner("raises", "raise"), NoParams, "command"
+)
 
 
 class _Plant(KinematicPlant):
@@ -86,8 +85,8 @@ def lies():
 """
 
 ENTRY_POINTS = """[iapf.planners]
-exits = toy_faults:exits
-raises = toy_faults:raises
+exits = toy_faults:EXITS
+raises = toy_faults:RAISES
 
 [iapf.plants]
 stall = toy_faults:stall

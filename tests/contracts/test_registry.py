@@ -43,11 +43,18 @@ TOY = '''
 from typing import ClassVar
 import math
 
-from iapf.core.control import Command
+from pydantic.dataclasses import dataclass
+
+from iapf.api import STRICT, Command, Offers, PlannerDeclaration, param
+
+
+@dataclass(frozen=True, config=STRICT)
+class ToyParams:
+    fraction: float = param(0.2, "1", "Speed as a fraction of the speed limit", gt=0, le=1)
 
 
 class Toy:
-    """Heads straight for the goal at a fifth of the speed limit."""
+    """Heads straight for the goal at a fraction of the speed limit."""
 
     name = "toy"
     output: ClassVar[str] = "command"
@@ -61,24 +68,23 @@ class Toy:
         return Command(self.v, 2.0 * turn)
 
 
-def make(scenario):
-    return Toy(0.2 * scenario.controller.v_max)
+def make(context):
+    return Toy(context.params.fraction * context.controller.v_max)
+
+
+def declare(factory, output="command", name="toy", offers=Offers()):
+    return PlannerDeclaration(name, factory, ToyParams, output, offers, "A toy.")
+
+
+TOY = declare(make)
 
 
 class Nameless(Toy):
     name = "somebody-else"
 
 
-def make_nameless(scenario):
-    return Nameless(0.1)
-
-
 class Outputless:
     name = "toy"
-
-
-def make_outputless(scenario):
-    return Outputless()
 
 
 class Silent:
@@ -86,23 +92,29 @@ class Silent:
     output = "command"
 
 
-def make_silent(scenario):
-    return Silent()
-
-
-def make_failing(scenario):
+def failing(context):
     raise KeyError("no such parameter")
+
+
+def two(context, extra):
+    return Toy(0.1)
+
+
+NAMELESS = declare(lambda context: Nameless(0.1))
+OUTPUTLESS = declare(lambda context: Outputless())
+SILENT = declare(lambda context: Silent())
+FAILING = declare(failing)
+TWO = declare(two)
+FORCE_CLAIMED = declare(make, output="force")
+FIELD_CLAIMED = declare(make, offers=Offers(field=True))
+OTHER_NAME = declare(make, name="toy2")
 
 
 def make_plant():
     return object()
 
 
-def make_two(scenario, extra):
-    return Toy(0.1)
-
-
-NOT_A_FACTORY = 3
+NOT_A_DECLARATION = 3
 '''
 
 
@@ -159,11 +171,11 @@ def test_unknown_names_are_refused_with_a_hint() -> None:
 
 
 def test_a_distribution_s_entry_point_is_found_and_runs(site: Path) -> None:
-    fake_distribution(site, "toy-dist", PLANNER_GROUP, {"toy": "toy_plugin:make"})
+    fake_distribution(site, "toy-dist", PLANNER_GROUP, {"toy": "toy_plugin:TOY"})
     planners = planners_in(site)
     assert planners.names() == (*BUILTIN_PLANNERS, "toy")
     assert planners.entry("toy").origin == "distribution toy-dist 1.0"
-    planner = planners.build("toy", open_field())
+    planner = make_planner("toy", open_field(), planners)
     result = simulate(open_field(), planner, make_plant("kinematic"))
     assert result.reason is Reason.REACHED
     assert result.planner == "toy"
@@ -173,7 +185,7 @@ def test_a_distribution_s_entry_point_is_found_and_runs(site: Path) -> None:
 def test_the_default_registries_read_sys_path_and_the_cli_offers_the_name(
     site: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    fake_distribution(site, "toy-dist", PLANNER_GROUP, {"toy": "toy_plugin:make"})
+    fake_distribution(site, "toy-dist", PLANNER_GROUP, {"toy": "toy_plugin:TOY"})
     registry.refresh()
     try:
         assert "toy" in registry.planner_names()
@@ -195,8 +207,8 @@ def test_the_default_registries_read_sys_path_and_the_cli_offers_the_name(
 
 
 def test_a_field_map_of_a_planner_without_a_field_is_refused(site: Path) -> None:
-    fake_distribution(site, "toy-dist", PLANNER_GROUP, {"toy": "toy_plugin:make"})
-    toy = planners_in(site).build("toy", open_field())
+    fake_distribution(site, "toy-dist", PLANNER_GROUP, {"toy": "toy_plugin:TOY"})
+    toy = make_planner("toy", open_field(), planners_in(site))
     with pytest.raises(IapfError, match="planner 'toy' has no potential field to map"):
         scene_minima(open_field(), toy)
     assert scene_minima(open_field(), "tapf", resolution=0.2).planner == "tapf"
@@ -210,22 +222,22 @@ def test_a_sweep_sets_only_loop_parameters_for_a_planner_without_a_section() -> 
 
 
 def test_a_name_claimed_by_a_builtin_and_a_distribution_is_refused(site: Path) -> None:
-    fake_distribution(site, "shadow", PLANNER_GROUP, {"tapf": "toy_plugin:make"})
+    fake_distribution(site, "shadow", PLANNER_GROUP, {"tapf": "toy_plugin:TOY"})
     planners = planners_in(site)
     assert planners.names().count("tapf") == 1
     with pytest.raises(RegistryError) as caught:
-        planners.build("tapf", open_field())
+        make_planner("tapf", open_field(), planners)
     message = str(caught.value)
     assert "planner name 'tapf' is claimed 2 times" in message
     assert "built in" in message
     assert "distribution shadow 1.0" in message
     assert "\n" not in message
-    assert planners.build("iapf", open_field()).name == "iapf"  # the others still work
+    assert make_planner("iapf", open_field(), planners).name == "iapf"  # the others still work
 
 
 def test_a_name_claimed_by_two_distributions_is_refused(site: Path) -> None:
-    fake_distribution(site / "a", "first", PLANNER_GROUP, {"toy": "toy_plugin:make"})
-    fake_distribution(site / "b", "second", PLANNER_GROUP, {"toy": "toy_plugin:make"})
+    fake_distribution(site / "a", "first", PLANNER_GROUP, {"toy": "toy_plugin:TOY"})
+    fake_distribution(site / "b", "second", PLANNER_GROUP, {"toy": "toy_plugin:TOY"})
     planners = Registry(
         "planner",
         PLANNER_GROUP,
@@ -246,21 +258,25 @@ def test_a_name_claimed_by_two_distributions_is_refused(site: Path) -> None:
         ),
         ("toy_plugin:no_such_factory", "cannot be loaded: AttributeError"),
         ("toy_plugin", "must be given as 'module:attribute'"),
-        ("toy_plugin:NOT_A_FACTORY", "is not a callable factory (it is int)"),
-        ("toy_plugin:make_failing", "failed: KeyError: 'no such parameter'"),
-        ("toy_plugin:make_nameless", "named 'somebody-else'; its name attribute must be 'toy'"),
-        ("toy_plugin:make_outputless", "whose output is None; a planner's output must be"),
-        ("toy_plugin:make_silent", "with output 'command' but no command() method"),
+        ("toy_plugin:NOT_A_DECLARATION", "is a int, not an iapf.api.PlannerDeclaration"),
+        ("toy_plugin:make", "is a function, not an iapf.api.PlannerDeclaration"),
+        ("toy_plugin:OTHER_NAME", "declares the name 'toy2'; it must be 'toy'"),
+        ("toy_plugin:FAILING", "failed: KeyError: 'no such parameter'"),
+        ("toy_plugin:NAMELESS", "named 'somebody-else'; its name attribute must be 'toy'"),
+        ("toy_plugin:OUTPUTLESS", "whose output is None; a planner's output must be"),
+        ("toy_plugin:SILENT", "with output 'command' but no command() method"),
+        ("toy_plugin:FORCE_CLAIMED", "declares output 'force' but its factory returned a Toy"),
+        ("toy_plugin:FIELD_CLAIMED", "declares a field to map but its Toy has no evaluate"),
         (
-            "toy_plugin:make_two",
-            "its factory does not take (Scenario): missing a required argument: 'extra'",
+            "toy_plugin:TWO",
+            "its factory does not take (PlannerContext): missing a required argument: 'extra'",
         ),
     ],
 )
 def test_a_broken_planner_registration_is_one_clear_line(site: Path, value: str, says: str) -> None:
     fake_distribution(site, "broken", PLANNER_GROUP, {"toy": value})
     with pytest.raises(RegistryError) as caught:
-        planners_in(site).build("toy", open_field())
+        make_planner("toy", open_field(), planners_in(site))
     assert says in str(caught.value)
     assert "\n" not in str(caught.value)
     assert isinstance(caught.value, IapfError)  # the CLI's exit status 2
