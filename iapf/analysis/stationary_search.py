@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 
 from iapf.core.errors import IapfError
 from iapf.core.planners import FieldSample
-from iapf.sim.registry import declaration, make_planner, offers_field
+from iapf.sim.registry import RegistryError, make_planner, offers_field, planner_names
 from iapf.world.scenario import Scenario
 
 Bounds = tuple[float, float, float, float]
@@ -56,14 +56,27 @@ def field_planner(planner: str | object, scenario: Scenario) -> FieldEvaluator:
     """
     if isinstance(planner, str) and not offers_field(planner):
         raise IapfError(
-            f"planner {planner!r} declares no potential field to map (its offers: "
-            f"{', '.join(declaration(planner).offers.names()) or 'none'})"
+            f"planner {planner!r} declares no potential field to map; planners that do: "
+            f"{', '.join(field_planners())}"
         )
     built = make_planner(planner, scenario) if isinstance(planner, str) else planner
     if not callable(getattr(built, "evaluate", None)):
         name = getattr(built, "name", planner)
         raise IapfError(f"planner {name!r} has no potential field to map (no evaluate())")
     return cast(FieldEvaluator, built)
+
+
+def field_planners() -> tuple[str, ...]:
+    """The registered planners that declare a field to map (one that fails to load is
+    left out: it says why when named)."""
+    found = []
+    for name in planner_names():
+        try:
+            if offers_field(name):
+                found.append(name)
+        except RegistryError:
+            continue
+    return tuple(found)
 
 
 def has_field(planner: str, scenario: Scenario) -> bool:

@@ -20,7 +20,6 @@ from typing import Any
 from iapf.analysis.minima import CriticalPoint, scene_minima
 from iapf.core.errors import IapfError
 from iapf.provenance.outdir import check_out
-from iapf.sim.registry import BUILTIN_PLANNERS, offers_field
 from iapf.world.scenario import resolve_scenario
 
 
@@ -36,11 +35,11 @@ def register(sub: Any) -> None:
         ),
     )
     p.add_argument("scenario", help="bundled name (EN1..EN6) or a scenario YAML file")
-    fields = ", ".join(name for name in BUILTIN_PLANNERS if offers_field(name))
     p.add_argument(
         "--planner",
         default="iapf",
-        help=f"a planner that declares a field to map ({fields}, or a plug-in's; default: iapf)",
+        help="a planner that declares a field to map (default: iapf); another is refused "
+        "with the list of those that do",
     )
     p.add_argument("--out", type=Path, default=Path("."), help="output folder (default: .)")
     p.add_argument(

@@ -18,6 +18,8 @@ EN1 = ROOT / "scenarios" / "en1.yaml"
 TOY_COMMAND_PLANNER = """
 import math
 
+from iapf.api import NoParams, PlannerDeclaration
+
 
 class Straight:
     name = "straight"
@@ -29,8 +31,7 @@ class Straight:
         return (0.5 if abs(error) < 0.5 else 0.0, 2.0 * error)
 
 
-def make(scenario):
-    return Straight()
+STRAIGHT = PlannerDeclaration("straight", lambda context: Straight(), NoParams, "command")
 """
 
 
@@ -71,7 +72,7 @@ def test_reproduce_still_reruns_a_run_of_a_bundled_scene(tmp_path: Path) -> None
 @pytest.mark.slow
 def test_evaluate_with_command_planners_and_a_plugin_ends_with_a_page(tmp_path: Path) -> None:
     site = plugin_site(
-        tmp_path / "site", "toy-cmd", "toy_cmd", TOY_COMMAND_PLANNER, "straight = toy_cmd:make"
+        tmp_path / "site", "toy-cmd", "toy_cmd", TOY_COMMAND_PLANNER, "straight = toy_cmd:STRAIGHT"
     )
     out = tmp_path / "e"
     args = ["evaluate", "--planners", "dwa,iapf-robust,straight", "--plants", "kinematic"]
@@ -168,7 +169,7 @@ def test_help_shows_defaults_and_no_markup() -> None:
 
 def test_the_manifest_names_mujoco_and_the_plugin_distribution(tmp_path: Path) -> None:
     site = plugin_site(
-        tmp_path / "site", "toy-cmd", "toy_cmd", TOY_COMMAND_PLANNER, "straight = toy_cmd:make"
+        tmp_path / "site", "toy-cmd", "toy_cmd", TOY_COMMAND_PLANNER, "straight = toy_cmd:STRAIGHT"
     )
     out = tmp_path / "r"
     done = iapf(
@@ -545,8 +546,14 @@ def test_an_out_whose_parent_is_missing_is_refused_and_creates_nothing(
 # -- item 8: the study counts failed runs per planner --------------------------------------
 
 FACTORY_RAISES = """
-def make(scenario):
+from iapf.api import NoParams, PlannerDeclaration
+
+
+def make(context):
     raise RuntimeError("this factory always breaks")
+
+
+BREAKS = PlannerDeclaration("breaks", make, NoParams, "command")
 """
 
 
@@ -563,7 +570,7 @@ def _table_rows(markdown: str) -> dict[str, dict[str, str]]:
 @pytest.mark.slow
 def test_the_study_table_counts_the_failed_runs_of_each_planner(tmp_path: Path) -> None:
     site = plugin_site(
-        tmp_path / "site", "toy-raise", "toy_raise", FACTORY_RAISES, "breaks = toy_raise:make"
+        tmp_path / "site", "toy-raise", "toy_raise", FACTORY_RAISES, "breaks = toy_raise:BREAKS"
     )
     out = tmp_path / "s"
     args = ["study", "--planners", "breaks,iapf", "--plants", "kinematic", "--scenes-per-count"]
@@ -611,7 +618,7 @@ def test_a_factory_that_raises_is_exit_2_for_run_and_a_failed_run_in_a_batch(
     tmp_path: Path,
 ) -> None:
     site = plugin_site(
-        tmp_path / "site", "toy-raise", "toy_raise", FACTORY_RAISES, "breaks = toy_raise:make"
+        tmp_path / "site", "toy-raise", "toy_raise", FACTORY_RAISES, "breaks = toy_raise:BREAKS"
     )
     env = {"PYTHONPATH": str(site)}
     run = iapf(["run", "EN1", "--planner", "breaks", "--out", str(tmp_path / "r")], env=env)
