@@ -5,10 +5,15 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from iapf.core.planners import TapfParams
 from iapf.world.scenario import Scenario
 
 #: A Gompertz switch below this is taken as off when bounding where minima can be.
 SWITCH_OFF = 1e-9
+#: Margin [m] for a field whose reach cannot be read from its parameters (a plug-in's
+#: declares a field but no influence radius ``r``): the paper's influence radius, TAPF's
+#: default ``r`` (:class:`iapf.core.planners.TapfParams`).
+UNKNOWN_REACH: float = TapfParams().r
 
 
 def field_reach(planner: Any, scenario: Scenario) -> float:
@@ -18,10 +23,14 @@ def field_reach(planner: Any, scenario: Scenario) -> float:
     obstacle's (or virtual obstacle's) reach: TAPF's influence radius ``r`` (Eq. 2);
     for IAPF the distance where the widest switch (ψ's, at ``psi_reach`` times the
     cone's radius; a virtual obstacle's radius ``virtual_reach·D/2 + r``, D up to
-    ``pair_reach·2r``) falls below :data:`SWITCH_OFF`. The box of start, goal and
+    ``pair_reach·2r``) falls below :data:`SWITCH_OFF`; for any other field,
+    :data:`UNKNOWN_REACH`. The box of start, goal and
     obstacles grown by this covers every minimum, the goal's included.
     """
-    p = planner.params
+    p = getattr(planner, "params", None)
+    if not hasattr(p, "r"):  # a field that names no influence radius (a plug-in's)
+        return UNKNOWN_REACH
+    assert p is not None
     sizes = max((o.radius for o in scenario.obstacles), default=0.0)
     sizes += scenario.robot.footprint_radius if getattr(p, "obstacle_size", False) else 0.0
     if not hasattr(p, "psi_reach"):  # TAPF

@@ -63,7 +63,8 @@ def register(sub: Any) -> None:
         default=[],
         metavar="NAME=V1,V2,...",
         help="grid over a parameter: xi, r, n, eta, ... or SECTION.FIELD "
-        "(tapf., iapf., controller., simulation., physics.); repeatable",
+        "(SECTION a planner's parameter section, as tapf., iapf., dwa., or controller., "
+        "simulation., physics.); repeatable",
     )
     scene = p.add_argument_group("random scenes")
     scene.add_argument(

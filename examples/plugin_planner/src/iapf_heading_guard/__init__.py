@@ -27,7 +27,17 @@ from typing import ClassVar
 
 from pydantic.dataclasses import dataclass
 
-from iapf.api import STRICT, Command, ObstacleView, Output, Pose, Scenario, param
+from iapf.api import (
+    STRICT,
+    Command,
+    ObstacleView,
+    Offers,
+    Output,
+    PlannerContext,
+    PlannerDeclaration,
+    Pose,
+    param,
+)
 
 NAME = "heading-guard"
 
@@ -105,11 +115,20 @@ class HeadingGuard:
         return Command(min(v, p.k_goal * distance), omega)
 
 
-def make_planner(scenario: Scenario) -> HeadingGuard:
-    """The factory named by the ``iapf.planners`` entry point ``heading-guard``.
+def make_planner(context: PlannerContext[GuardParams]) -> HeadingGuard:
+    """The factory: the robot's footprint and the controller's limits from the run's
+    context, the parameters from the scenario's ``planners: heading-guard:`` section
+    (:class:`GuardParams`' defaults where it gives none)."""
+    ctrl = context.controller
+    return HeadingGuard(context.robot.footprint_radius, ctrl.v_max, ctrl.omega_max, context.params)
 
-    Reads the robot's footprint and the controller's limits from the validated
-    scenario; the planner's own parameters are :class:`GuardParams`' defaults.
-    """
-    ctrl = scenario.controller
-    return HeadingGuard(scenario.robot.footprint_radius, ctrl.v_max, ctrl.omega_max, GuardParams())
+
+#: The declaration the ``iapf.planners`` entry point ``heading-guard`` names.
+DECLARATION: PlannerDeclaration[GuardParams] = PlannerDeclaration(
+    NAME,
+    make_planner,
+    GuardParams,
+    "command",
+    Offers(sizes=True, moving=True),
+    "Heads for the goal, bends away from near obstacles and slows by the clearance ahead.",
+)

@@ -1,0 +1,137 @@
+"""Planner declarations: what they refuse, and what the package reads from them."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass as plain_dataclass
+
+import pytest
+from pydantic.dataclasses import dataclass
+from pydantic.fields import Field
+
+from iapf.core.declare import DeclarationError, NoParams, Offers, PlannerDeclaration
+from iapf.core.errors import InputFileError
+from iapf.core.params import STRICT, param
+from iapf.core.robust import RobustParams
+from iapf.sim import registry
+from iapf.sim.laser_sight import LaserSight
+from iapf.world.scenario import resolve_scenario, scenario_from_mapping
+
+
+def _never(context: object) -> object:
+    raise AssertionError("not built")
+
+
+@dataclass(frozen=True, config=STRICT)
+class _Unitless:
+    gain: float = Field(1.0, description="a gain with no unit")
+
+
+@dataclass(config=STRICT)
+class _Thawed:
+    gain: float = param(1.0, "1", "a gain")
+
+
+@plain_dataclass(frozen=True)
+class _NotPydantic:
+    gain: float = 1.0
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "says"),
+    [
+        ({"params": _Unitless}, "gain of _Unitless lack a unit or a description"),
+        ({"params": _Thawed}, "not frozen"),
+        ({"params": _NotPydantic}, "not a pydantic dataclass"),
+        ({"output": "speed"}, "declares output 'speed'"),
+        ({"factory": 3}, "factory that is not callable"),
+        ({"name": ""}, "needs a name"),
+    ],
+)
+def test_a_declaration_that_cannot_stand_is_refused_in_one_line(
+    kwargs: dict[str, object], says: str
+) -> None:
+    args: dict[str, object] = {
+        "name": "toy",
+        "factory": _never,
+        "params": NoParams,
+        "output": "command",
+    }
+    args.update(kwargs)
+    with pytest.raises(DeclarationError) as caught:
+        PlannerDeclaration(**args)  # type: ignore[arg-type]
+    assert says in str(caught.value)
+    assert "\n" not in str(caught.value)
+
+
+def test_a_sound_declaration_takes_its_name_as_its_section() -> None:
+    found = PlannerDeclaration("toy", _never, NoParams, "command", Offers(moving=True))
+    assert found.section == "toy"
+    assert found.offers.names() == ("moving",)
+
+
+def test_every_builtin_declares_what_its_planner_is() -> None:
+    scene = resolve_scenario("EN1")
+    for name in registry.BUILTIN_PLANNERS:
+        found = registry.declaration(name)
+        if name == "navigation-function":
+            continue  # EN1 is no sphere world for it; its refusal is tested elsewhere
+        planner = registry.make_planner(name, scene)
+        assert planner.output == found.output
+        assert callable(getattr(planner, "evaluate", None)) == found.offers.field, name
+
+
+def _scene(planners: dict[str, object]) -> dict[str, object]:
+    return {
+        "name": "s",
+        "start": {"x": 0.0, "y": 0.0},
+        "goal": {"x": 3.0, "y": 0.0},
+        "planners": planners,
+    }
+
+
+def test_a_builtin_s_section_reaches_its_planner() -> None:
+    scene = scenario_from_mapping(_scene({"iapf-robust": {"safety": 0.12}}), "s.yaml")
+    planner = registry.make_planner("iapf-robust", scene)
+    assert planner.params == RobustParams(safety=0.12)  # type: ignore[union-attr]
+    plain = registry.make_planner("iapf-robust", resolve_scenario("EN1"))
+    assert plain.params == RobustParams()  # type: ignore[union-attr]
+
+
+@pytest.mark.parametrize(
+    ("name", "section", "field"),
+    [
+        ("dwa", {"dwa": {"samples_v": 1}}, "planners.dwa.samples_v"),
+        ("route-iapf", {"route-iapf": {"lookahead": -1.0}}, "planners.route-iapf.lookahead"),
+        ("navigation-function", {"navigation-function": {"swirl": True}}, None),
+        ("iapf", {"dwaa": {"safety": 0.1}}, "planners.dwaa"),
+    ],
+)
+def test_a_bad_builtin_section_names_the_file_and_field(
+    name: str, section: dict[str, object], field: str | None
+) -> None:
+    scene = scenario_from_mapping(_scene(section), "s.yaml")
+    with pytest.raises(InputFileError) as caught:
+        registry.make_planner(name, scene)
+    assert str(caught.value).startswith("s.yaml: planners.")
+    if field is not None:
+        assert caught.value.field == field
+
+
+def test_dwa_refuses_acceleration_limits_that_are_the_robot_spec_s() -> None:
+    scene = scenario_from_mapping(_scene({"dwa": {"accel_v": 2.0}}), "s.yaml")
+    with pytest.raises(Exception, match=r"planners.dwa.accel_v: .*robot spec"):
+        registry.make_planner("dwa", scene)
+
+
+def test_the_laser_rebuilds_exactly_the_planners_that_need_a_map() -> None:
+    scene = resolve_scenario("EN1").model_copy(update={"sensing": "lidar"})
+    for name in registry.BUILTIN_PLANNERS:
+        if name == "navigation-function":
+            continue  # built without obstacles it is fine, but keep the loop cheap
+        sight = LaserSight(scene, name)
+        assert sight.mapped == registry.declaration(name).offers.needs_map
+    assert {n for n in registry.BUILTIN_PLANNERS if registry.needs_map(n)} == {
+        "route-iapf",
+        "route-dwa",
+        "navigation-function",
+    }
