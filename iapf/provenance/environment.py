@@ -64,10 +64,10 @@ def environment() -> dict[str, Any]:
 def plugin_packages(job: Mapping[str, Any]) -> dict[str, str]:
     """The distributions (name: version) of the plug-in planners and plants ``job`` names.
 
-    Built-in names contribute nothing; an unknown or ambiguous name is left out (the job
+    Built-in names (and iapf's own entry points) contribute nothing; an unknown or ambiguous name is left out (the job
     refused it before running).
     """
-    from iapf.sim.registry import PLANNERS, PLANTS, RegistryError
+    from iapf.sim.registry import OWN_DISTRIBUTION, PLANNERS, PLANTS, RegistryError
 
     config = job.get("config", {}) if isinstance(job, Mapping) else {}
     found: dict[str, str] = {}
@@ -80,8 +80,8 @@ def plugin_packages(job: Mapping[str, Any]) -> dict[str, str]:
                 except RegistryError:
                     continue
                 dist, _, version = entry.origin.removeprefix("distribution ").rpartition(" ")
-                if entry.origin.startswith("distribution ") and dist:
-                    found[dist] = version
+                if entry.origin.startswith("distribution ") and dist not in ("", OWN_DISTRIBUTION):
+                    found[dist] = version  # iapf's own plants (entry points) are no plug-in
     return found
 
 
