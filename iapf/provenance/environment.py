@@ -64,8 +64,8 @@ def environment() -> dict[str, Any]:
 def plugin_packages(job: Mapping[str, Any]) -> dict[str, str]:
     """The distributions (name: version) of the plug-in planners and plants ``job`` names.
 
-    Built-in names (and iapf's own entry points) contribute nothing; an unknown or ambiguous name is left out (the job
-    refused it before running).
+    Built-in names (and iapf's own entry points) contribute nothing; an unknown or
+    ambiguous name is left out (the job refused it before running).
     """
     from iapf.sim.registry import OWN_DISTRIBUTION, PLANNERS, PLANTS, RegistryError
 
@@ -80,8 +80,9 @@ def plugin_packages(job: Mapping[str, Any]) -> dict[str, str]:
                 except RegistryError:
                     continue
                 dist, _, version = entry.origin.removeprefix("distribution ").rpartition(" ")
-                if entry.origin.startswith("distribution ") and dist not in ("", OWN_DISTRIBUTION):
-                    found[dist] = version  # iapf's own plants (entry points) are no plug-in
+                own = dist in ("", OWN_DISTRIBUTION)  # iapf's own plants are no plug-in
+                if entry.origin.startswith("distribution ") and not own:
+                    found[dist] = version
     return found
 
 

@@ -11,12 +11,11 @@ planner that declares none. With no edit to the package, the scenario's
 from __future__ import annotations
 
 import csv
-import os
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+from clirun import iapf, one_line, plugin_site
 
 PLUGIN = '''
 import math
@@ -93,29 +92,13 @@ planners:
 
 @pytest.fixture(scope="module")
 def site(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    root = tmp_path_factory.mktemp("declared-site")
-    info = root / "toy_declared-1.0.dist-info"
-    info.mkdir()
-    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: toy-declared\nVersion: 1.0\n")
-    (info / "entry_points.txt").write_text(
-        "[iapf.planners]\npull = toy_declared:PULL\nsteer = toy_declared:STEER\n"
-    )
-    (root / "toy_declared.py").write_text(PLUGIN)
-    return root
+    points = "pull = toy_declared:PULL\nsteer = toy_declared:STEER"
+    root = tmp_path_factory.mktemp("declared-site") / "site"
+    return plugin_site(root, "toy-declared", "toy_declared", PLUGIN, points)
 
 
 def _iapf(site: Path, cwd: Path, *args: str) -> subprocess.CompletedProcess[str]:
-    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
-    env.update(PYTHONPATH=str(site), MPLBACKEND="Agg")
-    return subprocess.run(
-        [sys.executable, "-m", "iapf", *args],
-        cwd=cwd,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=300,
-        check=False,
-    )
+    return iapf(list(args), cwd=cwd, env={"PYTHONPATH": str(site)})
 
 
 def _scene(folder: Path, sections: str) -> Path:
@@ -163,7 +146,7 @@ def test_a_bad_section_is_one_line_naming_file_and_field(
     scene = _scene(tmp_path / "bad", section)
     done = _iapf(site, tmp_path, "run", str(scene), "--planner", "steer", "--out", "o")
     assert done.returncode == 2, done.stderr
-    (line,) = done.stderr.strip().splitlines()
+    line = one_line(done)
     assert f"{scene}: {field}: " in line
     assert says in line
     assert not (tmp_path / "o").exists()
@@ -203,7 +186,7 @@ def test_iapf_field_maps_or_refuses_by_the_declaration(site: Path, tmp_path: Pat
     assert (tmp_path / "maps" / "field_lane_pull.png").stat().st_size > 0
     refused = _iapf(site, tmp_path, "field", str(scene), "--planner", "steer", "--out", "maps")
     assert refused.returncode == 2
-    (line,) = refused.stderr.strip().splitlines()
+    line = one_line(refused)
     assert "planner 'steer' declares no potential field to map" in line
     assert "pull" in line.split("planners that do:")[1]
     assert not (tmp_path / "maps" / "field_lane_steer.png").exists()
