@@ -135,3 +135,13 @@ def test_the_laser_rebuilds_exactly_the_planners_that_need_a_map() -> None:
         "route-dwa",
         "navigation-function",
     }
+
+
+def test_a_planner_s_style_is_its_declared_one_or_a_default() -> None:
+    from iapf.report.figures_style import planner_style
+
+    assert planner_style("iapf", 5) == ("tab:blue", "IAPF")  # declared: the index is unused
+    dwa = planner_style("dwa", 0)
+    assert dwa[1] == "dwa"  # no declared style: its name, a colour of the cycle
+    assert planner_style("dwa", 1)[0] != dwa[0]
+    assert planner_style("no-such-planner", 0) == (dwa[0], "no-such-planner")  # not loadable

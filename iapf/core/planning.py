@@ -1,8 +1,10 @@
 """The planner contract: what a planner sees each control step, and what it returns.
 
-A planner is built once per run by its registered factory (``factory(scenario)``, see
-:mod:`iapf.sim.registry`), so it can read the robot's footprint, its command limits and
-its own parameters from the scenario. Each control step the loop then hands it
+A planner is built once per run by the factory of its declaration
+(:class:`iapf.core.declare.PlannerDeclaration`, looked up by :mod:`iapf.sim.registry`),
+which is given a :class:`~iapf.core.declare.PlannerContext`: the robot's footprint and
+command limits, the obstacles at t = 0 and its own validated parameters. Each control
+step the loop then hands it
 
 - the robot's :class:`Pose` (position, heading, and the command applied last),
 - the goal ``(x, y)`` [m],
