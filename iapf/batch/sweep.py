@@ -22,6 +22,7 @@ import math
 import re
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
+from functools import cache
 from types import MappingProxyType
 from typing import Any, Final
 
@@ -29,7 +30,7 @@ from iapf.batch.errors import SweepError
 from iapf.batch.spec import RunSpec, unique_specs
 from iapf.core.control import ControllerParams
 from iapf.core.errors import InputFileError
-from iapf.sim.registry import RegistryError, declaration, planner_sections
+from iapf.sim.registry import RegistryError, declaration, planner_names, planner_sections
 from iapf.world.caps import MAX_SWEEP_VALUES
 from iapf.world.scenario import Scenario, scenario_from_mapping
 from iapf.world.settings import PhysicsParams, SimulationParams
@@ -46,10 +47,16 @@ LOOP_SECTIONS: Final[Mapping[str, tuple[tuple[str, ...], type]]] = MappingProxyT
 _NUMBER: Final = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
 
 
-def sections() -> dict[str, tuple[tuple[str, ...], type]]:
+def sections() -> Mapping[str, tuple[tuple[str, ...], type]]:
     """Every sweep section: each declared planner's (under ``planners``), then the loop's."""
+    return _sections(planner_names())
+
+
+@cache
+def _sections(names: tuple[str, ...]) -> Mapping[str, tuple[tuple[str, ...], type]]:
+    """:func:`sections` for the registered ``names`` (read once per set of names)."""
     planners = {s: (("planners", s), cls) for s, cls in planner_sections().items()}
-    return {**planners, **LOOP_SECTIONS}
+    return MappingProxyType({**planners, **LOOP_SECTIONS})
 
 
 def _own_section(planner: str) -> str | None:
