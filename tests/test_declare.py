@@ -5,6 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass as plain_dataclass
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from pydantic.dataclasses import dataclass
 from pydantic.fields import Field
 
@@ -145,3 +147,16 @@ def test_a_planner_s_style_is_its_declared_one_or_a_default() -> None:
     assert dwa[1] == "dwa"  # no declared style: its name, a colour of the cycle
     assert planner_style("dwa", 1)[0] != dwa[0]
     assert planner_style("no-such-planner", 0) == (dwa[0], "no-such-planner")  # not loadable
+
+
+@settings(max_examples=40, deadline=None)
+@given(value=st.floats(min_value=-1.0, max_value=1.0, allow_nan=False))
+def test_a_section_value_reaches_the_planner_exactly_or_is_refused(value: float) -> None:
+    data = _scene({"iapf-robust": {"safety": value}})
+    if value < 0.0:  # RobustParams.safety >= 0
+        with pytest.raises(InputFileError) as caught:
+            registry.make_planner("iapf-robust", scenario_from_mapping(data, "s.yaml"))
+        assert caught.value.field == "planners.iapf-robust.safety"
+        return
+    planner = registry.make_planner("iapf-robust", scenario_from_mapping(data, "s.yaml"))
+    assert planner.params.safety == value  # type: ignore[union-attr]
