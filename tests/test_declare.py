@@ -119,9 +119,9 @@ def test_a_bad_builtin_section_names_the_file_and_field(
         assert caught.value.field == field
 
 
-def test_dwa_refuses_acceleration_limits_that_are_the_robot_spec_s() -> None:
+def test_dwa_s_section_holds_no_acceleration_limit_the_robot_spec_holds() -> None:
     scene = scenario_from_mapping(_scene({"dwa": {"accel_v": 2.0}}), "s.yaml")
-    with pytest.raises(Exception, match=r"planners.dwa.accel_v: .*robot spec"):
+    with pytest.raises(InputFileError, match=r"planners.dwa.accel_v: unknown key 'accel_v'"):
         registry.make_planner("dwa", scene)
 
 

@@ -27,6 +27,7 @@ from iapf.core.errors import IapfError
 from iapf.core.footprint import Footprint
 from iapf.core.params import STRICT
 from iapf.core.planning import ObstacleView, Output, Planner
+from iapf.core.shield import Motion
 
 P = TypeVar("P")
 
@@ -87,6 +88,11 @@ class RobotView(Protocol):
     @property
     def track(self) -> float:
         """Distance between the wheels' contact points [m]."""
+        ...
+
+    def motion(self, controller: ControllerParams) -> Motion:
+        """The command limits a planner plans with (speeds capped by ``controller``,
+        accelerations, the wheels' limit, the outline), all from the spec."""
         ...
 
 

@@ -96,16 +96,12 @@ class RobustPlanner:
         self,
         footprint: float,
         controller: ControllerParams,
+        motion: Motion,
         params: RobustParams | None = None,
-        motion: Motion | None = None,
         shield_params: ShieldParams | None = None,
     ) -> None:
         self.params = params or RobustParams()
-        self.shield = Shield(
-            motion
-            or Motion(footprint=footprint, v_max=controller.v_max, omega_max=controller.omega_max),
-            shield_params,
-        )
+        self.shield = Shield(motion, shield_params)
         self.footprint = footprint
         self.controller = controller
         # How far the robot travels over the sweep's horizon: the scale a moving
@@ -204,23 +200,12 @@ class RobustPlanner:
 
 
 def make(context: PlannerContext[RobustParams]) -> RobustPlanner:
-    """Factory: ``iapf-robust`` for one run, limits from the robot spec and the controller."""
+    """Factory: ``iapf-robust`` for one run, its limits from the robot spec
+    (``RobotSpec.motion``), its parameters from the scenario's ``planners.iapf-robust``."""
     robot, ctrl = context.robot, context.controller
-    outline = robot.footprint
-    motion = Motion(
-        footprint=robot.footprint_radius,
-        v_max=min(ctrl.v_max, robot.v_max),
-        omega_max=min(ctrl.omega_max, robot.omega_max),
-        a_max=robot.a_max,
-        alpha_max=robot.alpha_max,
-        rim_speed=robot.max_wheel_speed * robot.wheel_radius,
-        half_track=0.5 * robot.track,
-        half_length=outline.half_length,
-        half_width=outline.half_width,
-    )
     # A box footprint: the field keeps its inscribed circle clear (the robot can pass
     # wherever that fits at some heading) and the shield checks the box itself.
-    return RobustPlanner(outline.inscribed, ctrl, context.params, motion=motion)
+    return RobustPlanner(robot.footprint.inscribed, ctrl, robot.motion(ctrl), context.params)
 
 
 ROBUST: PlannerDeclaration[RobustParams] = PlannerDeclaration(

@@ -99,11 +99,9 @@ def half_width(robot: RobotView) -> float:
 
 
 def top_speed(context: PlannerContext[FollowParams]) -> float:
-    """Fastest forward speed [m/s]: the controller's, the spec's and the wheels' limits."""
-    robot = context.robot
-    return float(
-        min(context.controller.v_max, robot.v_max, robot.max_wheel_speed * robot.wheel_radius)
-    )
+    """Fastest forward speed [m/s]: the controller's, the spec's and the wheels' limits
+    (``RobotSpec.motion``)."""
+    return float(_motion(context).v_max)
 
 
 class RouteTracker:
@@ -272,20 +270,9 @@ class RouteDwaPlanner:
 
 
 def _motion(context: PlannerContext[FollowParams]) -> Motion:
-    """The shield's limits; it rolls out the robot's footprint (its box, if it has one)."""
-    robot, ctrl = context.robot, context.controller
-    outline = robot.footprint
-    return Motion(
-        footprint=outline.radius,
-        half_length=outline.half_length,
-        half_width=outline.half_width,
-        v_max=top_speed(context),
-        omega_max=min(ctrl.omega_max, robot.omega_max),
-        a_max=robot.a_max,
-        alpha_max=robot.alpha_max,
-        rim_speed=robot.max_wheel_speed * robot.wheel_radius,
-        half_track=0.5 * robot.track,
-    )
+    """The limits of the robot spec: the shield rolls out the robot's footprint (its
+    box, if it has one)."""
+    return context.robot.motion(context.controller)
 
 
 def make_iapf(context: PlannerContext[FollowParams]) -> RouteIapfPlanner:
@@ -303,19 +290,11 @@ def make_dwa(context: PlannerContext[FollowParams]) -> RouteDwaPlanner:
     aiming at a lookahead point of the route."""
     params = context.params
     tracker = _tracker(context, RouteParams())
-    robot = context.robot
     dwa = DwaPlanner(
-        tracker.half_width,
+        _motion(context),
         _follow_controller(context),
-        robot.max_wheel_speed * robot.wheel_radius,
-        0.5 * robot.track,
-        DwaParams(
-            accel_v=robot.a_max,
-            accel_omega=robot.alpha_max,
-            safety=0.02,
-            horizon=params.dwa_horizon,
-        ),
-        robot.footprint,
+        DwaParams(safety=0.02, horizon=params.dwa_horizon),
+        circle=tracker.half_width,
     )
     return RouteDwaPlanner(tracker, dwa)
 
