@@ -233,7 +233,7 @@ def test_dwa_decides_among_still_obstacles_as_against_every_one(seed: int, count
     pose x every obstacle: the same gaps wherever the box touches, a positive gap
     wherever it does not, so the same arcs are hit and the same turns are clear."""
     rng = np.random.default_rng(seed)
-    planner = dwa.make(_jackal_scene((0.0, 0.31)))
+    planner = make_planner("dwa", _jackal_scene((0.0, 0.31)))
     c = rng.uniform(-1.5, 1.5, (count, 2))
     r = rng.uniform(0.05, 0.3, count) + planner.params.safety
     xs, ys = rng.uniform(-1.0, 1.0, (2, 9, 7))
