@@ -160,3 +160,14 @@ def test_a_section_value_reaches_the_planner_exactly_or_is_refused(value: float)
         return
     planner = registry.make_planner("iapf-robust", scenario_from_mapping(data, "s.yaml"))
     assert planner.params.safety == value  # type: ignore[union-attr]
+
+
+def test_where_a_scenario_was_read_is_named_in_messages_but_no_part_of_it() -> None:
+    en1 = resolve_scenario("EN1")
+    again = scenario_from_mapping(en1.model_dump(mode="json"), "elsewhere.yaml")
+    assert (en1.source, again.source) == (str(resolve_scenario("EN1").source), "elsewhere.yaml")
+    assert en1.source.endswith("en1.yaml")
+    assert again == en1
+    assert hash(again) == hash(en1)
+    moved = scenario_from_mapping({**en1.model_dump(mode="json"), "name": "EN1b"}, "b.yaml")
+    assert moved != en1

@@ -168,6 +168,16 @@ class Scenario(BaseModel):
         """The file (or description) this scenario was read from; its name otherwise."""
         return self._source or self.name
 
+    def __eq__(self, other: object) -> bool:
+        """Equal content: where a scenario was read from (:attr:`source`) is no part of it."""
+        if not isinstance(other, Scenario):
+            return NotImplemented
+        return self.__dict__ == other.__dict__
+
+    def __hash__(self) -> int:
+        """The hash of the fields' values (frozen: they never change)."""
+        return hash(tuple(self.__dict__.values()))
+
     @field_validator("robot", mode="before")
     @classmethod
     def _robot_by_name(cls, value: Any, info: ValidationInfo) -> Any:
