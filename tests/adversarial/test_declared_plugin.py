@@ -17,6 +17,8 @@ from pathlib import Path
 import pytest
 from clirun import iapf, one_line, plugin_site
 
+pytestmark = pytest.mark.slow  # each test starts iapf in fresh processes (~5-15 s)
+
 PLUGIN = '''
 import math
 from typing import ClassVar
