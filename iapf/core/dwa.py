@@ -20,12 +20,13 @@ published searches ``v >= 0``.
 from __future__ import annotations
 
 import math
-from typing import Any, ClassVar
+from typing import ClassVar
 
 import numpy as np
 from pydantic.dataclasses import dataclass as pdataclass
 
 from iapf.core.control import Command, ControllerParams
+from iapf.core.declare import Offers, PlannerContext, PlannerDeclaration
 from iapf.core.numerics import wrap_angle
 from iapf.core.params import STRICT, param
 from iapf.core.planning import ObstacleView, Output, Pose
@@ -277,7 +278,17 @@ def _arc(
     return pose.x + dx, pose.y + dy, theta
 
 
-def make(scenario: Any) -> DwaPlanner:
-    """Factory: ``dwa`` for one run of ``scenario``, its limits and outline from the
-    robot spec (``RobotSpec.motion``)."""
-    return DwaPlanner(scenario.robot.motion(scenario.controller), scenario.controller)
+def make(context: PlannerContext[DwaParams]) -> DwaPlanner:
+    """Factory: ``dwa`` for one run, its limits and outline from the robot spec
+    (``RobotSpec.motion``), its parameters from the scenario's ``planners.dwa``."""
+    return DwaPlanner(context.robot.motion(context.controller), context.controller, context.params)
+
+
+DWA: PlannerDeclaration[DwaParams] = PlannerDeclaration(
+    "dwa",
+    make,
+    DwaParams,
+    "command",
+    Offers(sizes=True, moving=True),
+    "The dynamic window approach (Fox et al. 1997), the footprint checked along each arc.",
+)

@@ -40,12 +40,13 @@ per-run state (the sides chosen, the escape mode) and is built per run by
 from __future__ import annotations
 
 import math
-from typing import Any, ClassVar
+from typing import ClassVar
 
 from pydantic.dataclasses import dataclass as pdataclass
 
 from iapf.core.clearance import Geometry, build_geometry
 from iapf.core.control import Command, ControllerParams, polar_law
+from iapf.core.declare import Offers, PlannerContext, PlannerDeclaration
 from iapf.core.params import STRICT, param
 from iapf.core.planning import ObstacleView, Output, Pose
 from iapf.core.robust_escape import Escape, blocking_side
@@ -198,12 +199,20 @@ class RobustPlanner:
         return self.shield.filter(pose, Command(v, omega), obstacles)
 
 
-def make(scenario: Any) -> RobustPlanner:
-    """Factory: ``iapf-robust`` (a size-aware field with swept moving obstacles, an
-    escape and a collision shield) for one run of ``scenario``, limits from its robot
-    spec (an :class:`iapf.world.scenario.Scenario`; typed loosely so the core imports
-    no world)."""
-    robot, ctrl = scenario.robot, scenario.controller
+def make(context: PlannerContext[RobustParams]) -> RobustPlanner:
+    """Factory: ``iapf-robust`` for one run, its limits from the robot spec
+    (``RobotSpec.motion``), its parameters from the scenario's ``planners.iapf-robust``."""
+    robot, ctrl = context.robot, context.controller
     # A box footprint: the field keeps its inscribed circle clear (the robot can pass
     # wherever that fits at some heading) and the shield checks the box itself.
-    return RobustPlanner(robot.footprint.inscribed, ctrl, robot.motion(ctrl))
+    return RobustPlanner(robot.footprint.inscribed, ctrl, robot.motion(ctrl), context.params)
+
+
+ROBUST: PlannerDeclaration[RobustParams] = PlannerDeclaration(
+    "iapf-robust",
+    make,
+    RobustParams,
+    "command",
+    Offers(sizes=True, moving=True),
+    "A size-aware field with swept moving obstacles, an escape and a collision shield.",
+)
