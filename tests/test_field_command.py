@@ -127,7 +127,7 @@ def test_bad_input_exits_2(
 
 
 def test_unknown_planner_is_a_usage_error(capsys: pytest.CaptureFixture[str]) -> None:
-    with pytest.raises(SystemExit) as exc:
-        main(["field", "EN1", "--planner", "nope"])
-    assert exc.value.code == 2
-    assert "invalid choice" in capsys.readouterr().err
+    assert main(["field", "EN1", "--planner", "nope"]) == 2
+    err = capsys.readouterr().err
+    assert "unknown planner 'nope'" in err
+    assert len(err.strip().splitlines()) == 1
