@@ -178,3 +178,29 @@ def test_the_bullet_laser_follows_a_moving_obstacle() -> None:
     noise = 3 * scenario.lidar.noise
     assert compare_scans(analytic(moved), scan, noise).agrees(0.99)
     assert not compare_scans(analytic(centres), scan, noise).agrees(0.99)
+
+
+_JACKAL = load_robot_spec("jackal")
+
+
+@settings(max_examples=50, deadline=None)
+@given(
+    st.floats(-20, 20),
+    st.floats(-20, 20),
+    st.floats(-math.pi, math.pi),
+    st.floats(-0.3, 0.3),
+    st.floats(-0.3, 0.3),
+)
+def test_the_base_pose_is_found_back_from_the_sensor_pose(
+    x: float, y: float, theta: float, mx: float, my: float
+) -> None:
+    import dataclasses
+
+    from iapf.world.lidar import LidarModel
+
+    spec = dataclasses.replace(_JACKAL, lidar_x=mx, lidar_y=my)
+    model = LidarModel(LidarParams(), spec)
+    origin = model.origin(x, y, theta)
+    assert model.base(origin) == pytest.approx((x, y, theta), abs=1e-9)
+    if math.hypot(mx, my) > 1e-3:  # the sensor is off the base: the two differ
+        assert math.hypot(origin[0] - x, origin[1] - y) == pytest.approx(math.hypot(mx, my))

@@ -133,3 +133,33 @@ def test_an_obstacle_at_the_border_of_the_view_keeps_its_circle() -> None:
         assert view.size == 1, view
         assert _nearest(view.centres, 5.0, 5.0) < 0.05
         assert view.radii[0] == pytest.approx(0.5, abs=0.06)
+
+
+def test_a_map_planner_planned_again_starts_from_where_the_robot_is() -> None:
+    """Rebuilt on the grown map, the route runs from the robot to the goal and its moving
+    goal lies ahead of the robot (a route from the scenario's start put it behind: the
+    follower turned back after every rebuild)."""
+    scenario = _scene(
+        [{"centre": [4.0, 1.2], "radius": 0.3}, {"centre": [6.0, 3.5], "radius": 0.3}],
+        robot="jackal",
+    )
+    plant = KinematicPlant()
+    plant.reset(scenario)
+    sight = LaserSight(scenario, "route-iapf")
+    sight.attach(plant)
+    dt = scenario.simulation.dt
+    sight.view(0.0)
+    first = before = sight.planner
+    while plant.state.t < 2.5 or sight.planner is before:  # straight along x
+        before = sight.planner
+        plant.step(Command(0.5, 0.0), dt)
+        sight.view(plant.state.t)  # the planner is rebuilt here, at this pose
+        assert plant.state.t < 10.0
+    assert sight.planner is not first
+    x, y = plant.state.x, plant.state.y
+    assert x > 1.4
+    route = sight.planner.tracker.route  # type: ignore[attr-defined]
+    assert route.points[0] == pytest.approx((x, y), abs=1e-9)
+    aim = sight.planner.tracker.advance(x, y)  # type: ignore[attr-defined]
+    to_goal = (scenario.goal.x - x, scenario.goal.y - y)
+    assert (aim[0] - x) * to_goal[0] + (aim[1] - y) * to_goal[1] > 0.0

@@ -10,7 +10,9 @@ A planner built by name is built from the scenario with no obstacles: nothing of
 truth reaches it. The planners that plan over a map when built
 (:data:`iapf.sim.registry.MAP_PLANNERS`) are built instead from the map the scans have
 made so far (:class:`ScanMap`, an occupancy grid), and built again every
-``replan`` seconds while the map grows.
+``replan`` seconds while the map grows, from where the robot is then (the pose the
+latest scan was taken from): a route planned again runs from the robot to the goal,
+not from the scenario's start, so its follower's progress starts where the robot is.
 """
 
 from __future__ import annotations
@@ -27,8 +29,8 @@ from iapf.core.planning import ObstacleView, Planner
 from iapf.sim.perception import PerceptionParams, Tracker
 from iapf.sim.registry import MAP_PLANNERS, make_planner
 from iapf.sim.scanning import ScanningPlant
-from iapf.world.lidar import Scan
-from iapf.world.scenario import Obstacle, Scenario
+from iapf.world.lidar import LidarModel, Scan
+from iapf.world.scenario import Obstacle, Pose, Scenario
 
 
 @pydantic_dataclass(frozen=True, config=STRICT)
@@ -130,8 +132,9 @@ class LaserSight:
         self.map = ScanMap(MapParams())
         self.tracker = Tracker(scenario.lidar, PerceptionParams())
         self.period = scenario.lidar.period
-        self.planner = planner if not isinstance(planner, str) else self._build()
         self.latest: Scan | None = None
+        self._mount = LidarModel(scenario.lidar, scenario.robot)  # the sensor on the base
+        self.planner = planner if not isinstance(planner, str) else self._build()
         self.scans = 0
         self._plant: ScanningPlant | None = None
         self._next = 0.0
@@ -181,5 +184,10 @@ class LaserSight:
 
     def _build(self) -> Planner:
         assert self.name is not None
-        known = self.map.obstacles() if self.name in MAP_PLANNERS else ()
-        return make_planner(self.name, self.scenario.model_copy(update={"obstacles": known}))
+        if self.name not in MAP_PLANNERS:
+            return make_planner(self.name, self.scenario.model_copy(update={"obstacles": ()}))
+        update: dict[str, object] = {"obstacles": self.map.obstacles()}
+        if self.latest is not None:  # planned again: from where the robot is now
+            x, y, theta = self._mount.base(self.latest.origin)
+            update["start"] = Pose.model_construct(x=x, y=y, theta=theta)
+        return make_planner(self.name, self.scenario.model_copy(update=update))

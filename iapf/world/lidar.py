@@ -124,6 +124,14 @@ class LidarModel:
         mx, my = self.mount
         return (x + c * mx - s * my, y + s * mx + c * my, theta)
 
+    def base(self, origin: tuple[float, float, float]) -> tuple[float, float, float]:
+        """The base's world pose (x [m], y [m], θ [rad]) when the sensor is at ``origin``
+        (the inverse of :meth:`origin`)."""
+        x, y, yaw = origin
+        c, s = math.cos(yaw), math.sin(yaw)
+        mx, my = self.mount
+        return (x - c * mx + s * my, y - s * mx - c * my, yaw)
+
     def directions(self, yaw: float) -> NDArray[np.float64]:
         """Unit world directions of the beams with the sensor at ``yaw`` [rad], shape (N, 2)."""
         a = self.angles + yaw
