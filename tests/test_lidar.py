@@ -204,3 +204,46 @@ def test_the_base_pose_is_found_back_from_the_sensor_pose(
     assert model.base(origin) == pytest.approx((x, y, theta), abs=1e-9)
     if math.hypot(mx, my) > 1e-3:  # the sensor is off the base: the two differ
         assert math.hypot(origin[0] - x, origin[1] - y) == pytest.approx(math.hypot(mx, my))
+
+
+@settings(max_examples=100, deadline=None)
+@given(
+    st.floats(-8.0, 8.0),
+    st.floats(-8.0, 8.0),
+    st.lists(st.floats(-math.pi, math.pi), min_size=1, max_size=20),
+)
+def test_a_bullet_ray_is_cut_only_where_nothing_lies_beyond(
+    x: float, y: float, angles: list[float]
+) -> None:
+    """Past the length each ray is cast to, it never again enters the box of what the
+    laser can hit; cut any shorter (at the near side) and some ray would."""
+    from iapf.physics.lidar import ray_lengths
+
+    bounds = np.array([-2.0, -1.0, 3.0, 4.0])
+    dirs = np.stack([np.cos(angles), np.sin(angles)], axis=-1)
+    start = np.array([x, y])
+    length = ray_lengths(start, dirs, 10.0, bounds)
+    assert np.all((length >= 1e-3) & (length <= 10.0))
+    beyond = np.linspace(0.0, 1.0, 50)[None, :, None]
+    tail = start + (length[:, None, None] + beyond * (10.0 - length[:, None, None])) * dirs[:, None]
+    inside = (
+        (tail[..., 0] > bounds[0] + 1e-9)
+        & (tail[..., 0] < bounds[2] - 1e-9)
+        & (tail[..., 1] > bounds[1] + 1e-9)
+        & (tail[..., 1] < bounds[3] - 1e-9)
+    )
+    cut = length < 10.0  # the others reach the laser's range: nothing lies beyond
+    assert not inside[cut, 1:].any()
+    # Cut at the near side of the box instead, a ray that crosses it would enter it again.
+    near = np.where(dirs > 0.0, bounds[:2], bounds[2:])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        entry = np.nanmax(np.where(dirs != 0.0, (near - start) / dirs, -np.inf), axis=1)
+    crosses = (entry > 1e-3) & (entry < length - 1e-6)
+    if crosses.any():
+        early = start + (entry[:, None] + 1e-6) * dirs
+        assert (
+            (early[crosses, 0] > bounds[0])
+            & (early[crosses, 0] < bounds[2])
+            & (early[crosses, 1] > bounds[1])
+            & (early[crosses, 1] < bounds[3])
+        ).all()

@@ -19,6 +19,12 @@ run from the physics client's world:
   client has it now (few, so Bullet's cylinder test costs little);
 - no ground and no robot: the beams are level above the ground, and the mount is
   checked to lie above the robot's own chassis and wheels (``RobotSpec``).
+
+Each ray ends where it leaves the box that holds every static cylinder (when nothing
+moves), not at the laser's full range: nothing lies beyond that box to hit, and
+Bullet's walk of the mesh's bounding volume tree visits every node a ray's whole
+length crosses, so a ray cut to the 5 m of a BARN world costs less than one of 10 m.
+A hit's distance is its fraction of the ray cast, times that ray's length.
 """
 
 from __future__ import annotations
@@ -68,6 +74,13 @@ class BulletLaser:
                 physicsClientId=self.client,
             )
             p.createMultiBody(0.0, shape, physicsClientId=self.client)
+        # The box that holds all the laser can hit [m] (x low, y low, x high, y high),
+        # padded by a centimetre; None while a moving cylinder can be anywhere.
+        self._bounds: NDArray[np.float64] | None = None
+        if still and not world.moving:
+            centres = np.array([o.centre for o in still], dtype=float)
+            radii = np.array([o.radius for o in still], dtype=float)[:, None] + 0.01
+            self._bounds = np.concatenate([(centres - radii).min(0), (centres + radii).max(0)])
         self._follow: list[tuple[int, int]] = []
         for body, k in world.moving:
             o = scenario.obstacles[k]
@@ -91,12 +104,13 @@ class BulletLaser:
         reach = lidar.params.range_max
         dirs = lidar.directions(origin[2])
         start = np.array([origin[0], origin[1], lidar.height])
+        length = ray_lengths(start[:2], dirs, reach, self._bounds)
         ends = np.empty((dirs.shape[0], 3))
-        ends[:, :2] = start[:2] + reach * dirs
+        ends[:, :2] = start[:2] + length[:, None] * dirs
         ends[:, 2] = lidar.height
         starts = np.broadcast_to(start, ends.shape)
         results = p.rayTestBatch(starts.tolist(), ends.tolist(), physicsClientId=self.client)
-        return lidar.finish(_distances(results, reach), stamp, origin)
+        return lidar.finish(_distances(results, length), stamp, origin)
 
     def close(self) -> None:
         """Disconnect the laser's client."""
@@ -141,8 +155,29 @@ def prisms(
     return np.concatenate(verts), np.concatenate(tris).astype(np.int64)
 
 
-def _distances(results: list[tuple[object, ...]], reach: float) -> NDArray[np.float64]:
-    """First-hit distance of each ray [m] (``inf`` for a miss) from ``rayTestBatch``'s rows."""
-    hit = np.array([row[0] != -1 for row in results], dtype=bool)
-    fraction = np.array([float(row[2]) for row in results])  # type: ignore[arg-type]
-    return np.where(hit, fraction * reach, np.inf)
+def ray_lengths(
+    start: NDArray[np.float64],
+    dirs: NDArray[np.float64],
+    reach: float,
+    bounds: NDArray[np.float64] | None,
+) -> NDArray[np.float64]:
+    """How far each ray from ``start`` (x, y) [m] along ``dirs`` (N, 2) need be cast [m]:
+    to where it leaves ``bounds`` (x low, y low, x high, y high) [m], at most ``reach``,
+    and at least 1 mm (a ray that never meets the box is cast that far, and misses)."""
+    if bounds is None:
+        return np.full(dirs.shape[0], reach)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        far = np.where(dirs > 0.0, bounds[2:], bounds[:2])  # the side each ray heads for
+        out = np.where(dirs != 0.0, (far - start) / dirs, np.inf)
+    lengths: NDArray[np.float64] = np.clip(out.min(axis=1), 1e-3, reach)
+    return lengths
+
+
+def _distances(
+    results: list[tuple[object, ...]], length: float | NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """First-hit distance of each ray [m] (``inf`` for a miss) from ``rayTestBatch``'s
+    rows, for rays cast ``length`` [m] (one for all, or one each)."""
+    hit = np.fromiter((row[0] != -1 for row in results), dtype=bool, count=len(results))
+    fraction = np.fromiter((row[2] for row in results), dtype=float, count=len(results))
+    return np.where(hit, fraction * length, np.inf)

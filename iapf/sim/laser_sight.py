@@ -54,6 +54,7 @@ class ScanMap:
         self.params = params
         self._counts: dict[tuple[int, int], int] = {}
         self.occupied: set[tuple[int, int]] = set()
+        self._circles: dict[tuple[int, int], Obstacle] = {}  # made once per cell
 
     def add(self, scan: Scan) -> int:
         """Take in a scan's returns; the number of cells newly occupied."""
@@ -79,10 +80,12 @@ class ScanMap:
         """The occupied cells as circles holding them (centre, half diagonal)."""
         c = self.params.cell
         radius = c * math.sqrt(0.5)
-        return tuple(
-            Obstacle.model_construct(centre=((i + 0.5) * c, (j + 0.5) * c), radius=radius)
-            for i, j in sorted(self.occupied)
-        )
+        made = self._circles
+        for i, j in self.occupied.difference(made):
+            made[i, j] = Obstacle.model_construct(
+                centre=((i + 0.5) * c, (j + 0.5) * c), radius=radius
+            )
+        return tuple(made[cell] for cell in sorted(self.occupied))
 
 
 #: The scan log keeps one scan in this many seconds [s] (animations draw 10 frames a
