@@ -139,9 +139,9 @@ def test_a_map_planner_planned_again_starts_from_where_the_robot_is() -> None:
     """Rebuilt on the grown map, the route runs from the robot to the goal and its moving
     goal lies ahead of the robot (a route from the scenario's start put it behind: the
     follower turned back after every rebuild)."""
+    # On the straight route, first in the laser's 10 m range after about 3 m.
     scenario = _scene(
-        [{"centre": [4.0, 1.2], "radius": 0.3}, {"centre": [6.0, 3.5], "radius": 0.3}],
-        robot="jackal",
+        [{"centre": [13.0, 0.0], "radius": 0.3}], robot="jackal", goal={"x": 16.0, "y": 0.0}
     )
     plant = KinematicPlant()
     plant.reset(scenario)
@@ -149,17 +149,34 @@ def test_a_map_planner_planned_again_starts_from_where_the_robot_is() -> None:
     sight.attach(plant)
     dt = scenario.simulation.dt
     sight.view(0.0)
-    first = before = sight.planner
-    while plant.state.t < 2.5 or sight.planner is before:  # straight along x
-        before = sight.planner
+    first = sight.planner
+    while sight.planner is first:  # straight along x
         plant.step(Command(0.5, 0.0), dt)
         sight.view(plant.state.t)  # the planner is rebuilt here, at this pose
         assert plant.state.t < 10.0
-    assert sight.planner is not first
     x, y = plant.state.x, plant.state.y
-    assert x > 1.4
+    assert x > 2.5
     route = sight.planner.tracker.route  # type: ignore[attr-defined]
     assert route.points[0] == pytest.approx((x, y), abs=1e-9)
     aim = sight.planner.tracker.advance(x, y)  # type: ignore[attr-defined]
     to_goal = (scenario.goal.x - x, scenario.goal.y - y)
     assert (aim[0] - x) * to_goal[0] + (aim[1] - y) * to_goal[1] > 0.0
+
+
+@pytest.mark.parametrize(("aside", "builds"), [(2.0, 1), (0.0, 2)])
+def test_a_route_is_planned_again_when_the_map_blocks_it_and_only_then(
+    aside: float, builds: int
+) -> None:
+    """Standing still for 2 s: an obstacle 2 m beside the straight route never makes it
+    planned again; one on it does, once (the route then goes round it)."""
+    scenario = _scene([{"centre": [4.0, 4.0 / 9.0 * 5.0 + aside], "radius": 0.3}], robot="jackal")
+    plant = KinematicPlant()
+    plant.reset(scenario)
+    sight = LaserSight(scenario, "route-iapf")
+    sight.attach(plant)
+    dt = scenario.simulation.dt
+    sight.view(0.0)
+    while plant.state.t < 2.0:
+        plant.step(Command(0.0, 0.0), dt)
+        sight.view(plant.state.t)
+    assert sight.extras()["lidar_plans"] == builds

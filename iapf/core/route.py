@@ -264,12 +264,16 @@ class Route:
         Speed allowed at each vertex [m/s] (turns and braking, step 5).
     found
         False when no free path joined start and goal (the straight segment).
+    inflation
+        Clearance [m] the route was planned to keep from every obstacle surface (the
+        robot's half-width plus the margin).
     """
 
     points: FloatArray
     s: FloatArray
     speed: FloatArray
     found: bool
+    inflation: float = 0.0
 
     @property
     def length(self) -> float:
@@ -306,6 +310,23 @@ class Route:
         k = int(np.argmin((cx - x) ** 2 + (cy - y) ** 2))
         s = float(start[k] + u[k] * length[k])
         return min(max(s, low), high)
+
+    def blocked_by(self, centres: FloatArray, radii: FloatArray, low: float) -> bool:
+        """Whether a disc (``centres`` (K, 2), ``radii`` (K,) [m]) comes within the
+        route's ``inflation`` of its part past arc length ``low`` [m]: a route planned
+        with that disc in the map would not go there."""
+        if len(radii) == 0:
+            return False
+        a = max(int(np.searchsorted(self.s, low, side="right")) - 1, 0)
+        ahead = np.vstack([self.at(low), self.points[a + 1 :]])
+        if len(ahead) < 2:
+            ahead = np.vstack([ahead, ahead])
+        p, q = ahead[:-1], ahead[1:]
+        d = q - p
+        c = np.asarray(centres, dtype=float)[:, None, :]
+        u = np.clip(((c - p) * d).sum(-1) / np.maximum((d * d).sum(-1), 1e-18), 0.0, 1.0)
+        gap = np.hypot(*(c - (p + u[..., None] * d)).transpose(2, 0, 1)).min(axis=1) - radii
+        return bool((gap < self.inflation).any())
 
     def speed_at(self, s: float, v_now_cap: float, a_max: float) -> float:
         """The fastest speed at arc length ``s`` [m] from which the robot can brake at
@@ -364,4 +385,4 @@ def plan_route(
     keep[-1] = True
     points = points[keep]
     s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(points, axis=0).T))])
-    return Route(points, s, corner_speeds(points, v_max, params.turn_floor), found)
+    return Route(points, s, corner_speeds(points, v_max, params.turn_floor), found, inflation)

@@ -9,16 +9,27 @@ unchanged.
 A planner built by name is built from the scenario with no obstacles: nothing of the
 truth reaches it. The planners that plan over a map when built
 (:data:`iapf.sim.registry.MAP_PLANNERS`) are built instead from the map the scans have
-made so far (:class:`ScanMap`, an occupancy grid), and built again every
-``replan`` seconds while the map grows, from where the robot is then (the pose the
-latest scan was taken from): a route planned again runs from the robot to the goal,
-not from the scenario's start, so its follower's progress starts where the robot is.
+made so far (:class:`ScanMap`, an occupancy grid), and built again from where the
+robot is then (the pose the latest scan was taken from): a route planned again runs
+from the robot to the goal, not from the scenario's start, so its follower's progress
+starts where the robot is. When it is built again:
+
+- a planner that can say whether new obstacles block what it planned
+  (:class:`RoutePlanner`; the route followers: the route's own clearance from the
+  cells occupied since, :meth:`iapf.core.route.Route.blocked_by`) is built again when
+  they do, checked after every scan;
+- any other map planner, whenever the map has grown;
+
+either at most once every ``replan`` seconds. Cells are only ever added, so a route
+that no new cell blocks stays free: it is planned again when the map says it must be,
+not on a clock (in a BARN world a few times a run, not every second).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -39,7 +50,9 @@ class MapParams:
 
     cell: float = param(0.05, "m", "Side of a grid cell", gt=0, le=1.0)
     hits: int = param(2, "1", "Returns in a cell before it counts as occupied", ge=1, le=100)
-    replan: float = param(1.0, "s", "Map planners are rebuilt this often while the map grows", gt=0)
+    replan: float = param(
+        1.0, "s", "A map planner is built again at most this often (module docstring)", gt=0
+    )
 
 
 class ScanMap:
@@ -56,15 +69,15 @@ class ScanMap:
         self.occupied: set[tuple[int, int]] = set()
         self._circles: dict[tuple[int, int], Obstacle] = {}  # made once per cell
 
-    def add(self, scan: Scan) -> int:
-        """Take in a scan's returns; the number of cells newly occupied."""
+    def add(self, scan: Scan) -> list[tuple[int, int]]:
+        """Take in a scan's returns; the cells newly occupied."""
         pts = scan.points()
         if not len(pts):
-            return 0
+            return []
         ij = np.floor(pts / self.params.cell).astype(np.int64)
         # One integer per cell (row-major over a 2^31-wide band) for a 1-D unique.
         keys, counts = np.unique((ij[:, 0] << 32) + ij[:, 1], return_counts=True)
-        new = 0
+        new: list[tuple[int, int]] = []
         need = self.params.hits
         tally, occupied = self._counts, self.occupied
         for key, n in zip(keys.tolist(), counts.tolist(), strict=True):
@@ -73,8 +86,17 @@ class ScanMap:
             tally[cell] = total
             if total >= need and cell not in occupied:
                 occupied.add(cell)
-                new += 1
+                new.append(cell)
         return new
+
+    def discs(
+        self, cells: list[tuple[int, int]]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Centres (K, 2) [m] and radii (K,) [m] of the circles holding these cells (as
+        :meth:`obstacles` makes them)."""
+        c = self.params.cell
+        centres = (np.asarray(cells, dtype=float).reshape(-1, 2) + 0.5) * c
+        return centres, np.full(len(centres), c * math.sqrt(0.5))
 
     def obstacles(self) -> tuple[Obstacle, ...]:
         """The occupied cells as circles holding them (centre, half diagonal)."""
@@ -117,6 +139,15 @@ class ScanLog:
         return k if k >= 0 else None
 
 
+@runtime_checkable
+class RoutePlanner(Protocol):
+    """A map planner that can say whether new obstacles block what it planned."""
+
+    def blocked_by(self, centres: NDArray[np.float64], radii: NDArray[np.float64]) -> bool:
+        """Whether these discs (centres (K, 2), radii (K,) [m]) block its plan ahead."""
+        ...
+
+
 class LaserSight:
     """What the planner sees in one run under ``sensing: lidar`` (module docstring).
 
@@ -136,13 +167,14 @@ class LaserSight:
         self.tracker = Tracker(scenario.lidar, PerceptionParams())
         self.period = scenario.lidar.period
         self.latest: Scan | None = None
+        self.builds = 0
         self._mount = LidarModel(scenario.lidar, scenario.robot)  # the sensor on the base
         self.planner = planner if not isinstance(planner, str) else self._build()
         self.scans = 0
         self._plant: ScanningPlant | None = None
         self._next = 0.0
         self._replan_at = 0.0
-        self._grown = False
+        self._fresh: list[tuple[int, int]] = []  # cells occupied since the last build
         self._view = ObstacleView((), (), ())
         self._log: list[tuple[float, NDArray[np.float32], ObstacleView]] = []
 
@@ -160,14 +192,27 @@ class LaserSight:
             self._view = self.tracker.update(scan)
             if not self._log or scan.stamp - self._log[-1][0] >= LOG_PERIOD - 1e-9:
                 self._log.append((scan.stamp, scan.points().astype(np.float32), self._view))
-            self._grown |= self.map.add(scan) > 0
+            fresh = self.map.add(scan)
             while self._next <= t + 1e-9:
                 self._next += self.period
-            if self.name in MAP_PLANNERS and self._grown and t + 1e-9 >= self._replan_at:
-                self.planner = self._build()
-                self._grown = False
-                self._replan_at = t + self.map.params.replan
+            if self.name in MAP_PLANNERS:
+                self._fresh.extend(fresh)
+                self._maybe_rebuild(t)
         return self._view
+
+    def _maybe_rebuild(self, t: float) -> None:
+        """Build the map planner again if the map asks for it (module docstring)."""
+        if not self._fresh:
+            return
+        if isinstance(self.planner, RoutePlanner) and not self.planner.blocked_by(
+            *self.map.discs(self._fresh)
+        ):
+            self._fresh = []  # checked against this plan: they will never block it
+            return
+        if t + 1e-9 >= self._replan_at:
+            self.planner = self._build()
+            self._fresh = []
+            self._replan_at = t + self.map.params.replan
 
     def extras(self) -> dict[str, float]:
         """Figures for the run record: scans taken, obstacles shown last, cells mapped."""
@@ -175,6 +220,7 @@ class LaserSight:
             "lidar_scans": float(self.scans),
             "lidar_obstacles_shown": float(self._view.size),
             "lidar_map_cells": float(len(self.map.occupied)),
+            "lidar_plans": float(self.builds),
         }
 
     def log(self) -> ScanLog:
@@ -187,6 +233,7 @@ class LaserSight:
 
     def _build(self) -> Planner:
         assert self.name is not None
+        self.builds += 1
         if self.name not in MAP_PLANNERS:
             return make_planner(self.name, self.scenario.model_copy(update={"obstacles": ()}))
         update: dict[str, object] = {"obstacles": self.map.obstacles()}
