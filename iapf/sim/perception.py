@@ -35,12 +35,11 @@ rides on the real robot); with odometry the planner's own pose may drift from it
 from __future__ import annotations
 
 import math
-from collections import deque
-from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
 from pydantic.dataclasses import dataclass as pydantic_dataclass
+from scipy.spatial import cKDTree  # type: ignore[import-untyped]
 
 from iapf.core.params import STRICT, param
 from iapf.core.planning import ObstacleView
@@ -98,6 +97,13 @@ def _clustered(
     return pts, starts, ends
 
 
+def _ranges(starts: NDArray[np.intp], sizes: NDArray[np.intp]) -> NDArray[np.intp]:
+    """The indices ``starts[k], ..., starts[k] + sizes[k] - 1`` of every k, in order."""
+    total = int(sizes.sum())
+    first = np.cumsum(sizes) - sizes
+    return (np.arange(total) - np.repeat(first - starts, sizes)).astype(np.intp)
+
+
 def _fits(
     pts: NDArray[np.float64], starts: NDArray[np.intp], ends: NDArray[np.intp]
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
@@ -109,7 +115,7 @@ def _fits(
     conditioning), through its 3 x 3 normal equations.
     """
     sizes = ends - starts
-    index = np.concatenate([np.arange(s, e) for s, e in zip(starts, ends, strict=True)])
+    index = _ranges(starts, sizes)
     first = np.cumsum(sizes) - sizes
     group = pts[index]
     mean = np.add.reduceat(group, first, axis=0) / sizes[:, None]
@@ -198,7 +204,7 @@ def _pieces(
     (in cluster order, then along each cluster)."""
     sizes = ends - starts
     cluster = np.repeat(np.arange(len(starts)), sizes)
-    index = np.concatenate([np.arange(s, e) for s, e in zip(starts, ends, strict=True)])
+    index = _ranges(starts, sizes)
     group = pts[index]
     step = np.concatenate([[0.0], np.hypot(*np.diff(group, axis=0).T)])
     first = np.cumsum(sizes) - sizes
@@ -235,72 +241,91 @@ def _trusted(
     return float(np.linalg.norm(centre - sensor)) > seen
 
 
-@dataclass
-class _Track:
-    centre: tuple[float, float]
-    radius: float
-    seen: float
-    history: deque[tuple[float, float, float]] = field(default_factory=deque)
-    velocity: tuple[float, float] = (0.0, 0.0)
-    fitted: bool = False  # last taken from a trusted circle fit
+def _pairs_within(
+    a: NDArray[np.float64], b: NDArray[np.float64], gate: float
+) -> tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.float64]]:
+    """The pairs of a point of ``a`` (N, 2) and one of ``b`` (M, 2) at most ``gate`` [m]
+    apart: their indices and distances [m] (through k-d trees, not the N x M table)."""
+    found = cKDTree(a).sparse_distance_matrix(cKDTree(b), gate, output_type="ndarray")
+    return found["i"].astype(np.intp), found["j"].astype(np.intp), found["v"]
 
 
 class Tracker:
-    """Tracks of the circles seen, scan after scan (step 3 of the module docstring)."""
+    """Tracks of the circles seen, scan after scan (step 3 of the module docstring).
+
+    The tracks are held as arrays, one row each (centres, radii, when last seen, whether
+    last taken from a trusted fit, velocities), and each track's centres over the last
+    ``window`` seconds as a ring of rows: the laser scans at most at its rate, so a
+    window holds at most ``window · rate + 1`` of them.
+    """
 
     def __init__(self, lidar: LidarParams, params: PerceptionParams) -> None:
         self.lidar, self.params = lidar, params
-        self.tracks: list[_Track] = []
+        self._ring = math.floor(params.window * lidar.rate + 1e-9) + 2
+        self.centres = np.zeros((0, 2))
+        self.radii = np.zeros(0)
+        self.seen = np.zeros(0)
+        self.fitted = np.zeros(0, dtype=bool)
+        self.velocities = np.zeros((0, 2))
+        self._history = np.zeros((0, self._ring, 3))  # (t, x, y); t = -inf: empty
+        self._head = np.zeros(0, dtype=np.intp)
 
     def update(self, scan: Scan) -> ObstacleView:
         """Take in one scan; the obstacles the planner is shown until the next."""
         p = self.params
         centres, radii, trusted = detections(scan, p)
         t = scan.stamp
-        matched_track: set[int] = set()
-        matched_det: set[int] = set()
+        n_tracks, n_det = len(self.radii), len(radii)
+        matched_track = np.zeros(n_tracks, dtype=bool)
+        matched_det = np.zeros(n_det, dtype=bool)
         self._absorb(centres, trusted, t, matched_track, matched_det)
-        if self.tracks and len(radii):
-            old = np.asarray([tr.centre for tr in self.tracks])
-            dist = np.hypot(
-                old[:, None, 0] - centres[None, :, 0], old[:, None, 1] - centres[None, :, 1]
-            )
-            # Greedy, closest pairs first, among those within the gate. A pair each of
-            # whose ends is the other's nearest comes before any rival of either, so
-            # those pairs are taken at once; the loop sees only the rest.
-            ii, jj = np.nonzero(dist <= p.gate)
-            near_det, near_track = dist.argmin(axis=1), dist.argmin(axis=0)
-            mutual = (near_det[ii] == jj) & (near_track[jj] == ii)
-            for i, j in zip(ii[mutual].tolist(), jj[mutual].tolist(), strict=True):
-                matched_track.add(i)
-                matched_det.add(j)
-                self._move(self.tracks[i], centres[j], float(radii[j]), t)
-                self.tracks[i].fitted = bool(trusted[j])
-            ii, jj = ii[~mutual], jj[~mutual]
-            order = np.argsort(dist[ii, jj], kind="stable")
-            for i, j in zip(ii[order].tolist(), jj[order].tolist(), strict=True):
-                if i in matched_track or j in matched_det:
-                    continue
-                matched_track.add(i)
-                matched_det.add(j)
-                self._move(self.tracks[i], centres[j], float(radii[j]), t)
-                self.tracks[i].fitted = bool(trusted[j])
-        kept = [
-            tr
-            for k, tr in enumerate(self.tracks)
-            if k in matched_track or (t - tr.seen <= p.memory and not self._in_view(tr, scan))
-        ]
-        for j in range(len(radii)):
-            if j not in matched_det:
-                c = (float(centres[j, 0]), float(centres[j, 1]))
-                track = _Track(c, float(radii[j]), t, deque([(t, c[0], c[1])]))
-                track.fitted = bool(trusted[j])
-                kept.append(track)
-        self.tracks = kept
+        moved: list[tuple[int, int]] = []  # (track, detection), in the order taken
+        if n_tracks and n_det:
+            # The pairs within the gate, closest first (ties in track, then detection
+            # order): greedy takes a pair when neither end is taken by a closer one.
+            ii, jj, dd = _pairs_within(self.centres, centres, p.gate)
+            order = np.lexsort((jj, ii, dd))
+            ii, jj = ii[order], jj[order]
+            # In rounds: each pair that comes first for both of its ends is the one greedy
+            # takes. The first round (each end the other's nearest) is taken whatever was
+            # absorbed above; later rounds only among ends still free.
+            rounds = 0
+            while len(ii):
+                if rounds:
+                    free = ~matched_track[ii] & ~matched_det[jj]
+                    ii, jj = ii[free], jj[free]
+                    if not len(ii):
+                        break
+                rounds += 1
+                both = np.zeros(len(ii), dtype=bool)
+                both[np.unique(ii, return_index=True)[1]] = True
+                first_det = np.zeros(len(ii), dtype=bool)
+                first_det[np.unique(jj, return_index=True)[1]] = True
+                both &= first_det
+                matched_track[ii[both]] = True
+                matched_det[jj[both]] = True
+                moved.extend(zip(ii[both].tolist(), jj[both].tolist(), strict=True))
+                if rounds == 1:
+                    ii, jj = ii[~both], jj[~both]
+        if moved:
+            rows, cols = (np.asarray(v, dtype=np.intp) for v in zip(*moved, strict=True))
+            self._move(rows, centres[cols], radii[cols], trusted[cols], t)
+        keep = matched_track | ((t - self.seen <= p.memory) & ~self._in_view(scan))
+        fresh = np.flatnonzero(~matched_det)
+        history = np.full((len(fresh), self._ring, 3), -np.inf)
+        history[:, 0, 0] = t
+        history[:, 0, 1:] = centres[fresh]
+        self.centres = np.concatenate([self.centres[keep], centres[fresh]])
+        self.radii = np.concatenate([self.radii[keep], radii[fresh]])
+        self.seen = np.concatenate([self.seen[keep], np.full(len(fresh), t)])
+        self.fitted = np.concatenate([self.fitted[keep], trusted[fresh]])
+        self.velocities = np.concatenate([self.velocities[keep], np.zeros((len(fresh), 2))])
+        self._history = np.concatenate([self._history[keep], history])
+        self._head = np.concatenate([self._head[keep], np.ones(len(fresh), dtype=np.intp)])
         return ObstacleView(
-            tuple(tr.centre for tr in kept),
-            tuple(tr.radius for tr in kept),
-            tuple(tr.velocity for tr in kept),
+            tuple((x, y) for x, y in self.centres.tolist()),
+            tuple(self.radii.tolist()),
+            tuple((vx, vy) for vx, vy in self.velocities.tolist()),
         )
 
     def _absorb(
@@ -308,61 +333,76 @@ class Tracker:
         centres: NDArray[np.float64],
         trusted: NDArray[np.bool_],
         t: float,
-        matched_track: set[int],
-        matched_det: set[int],
+        matched_track: NDArray[np.bool_],
+        matched_det: NDArray[np.bool_],
     ) -> None:
         """Pieces of a static fitted track's circle confirm it and leave it as it is.
 
         A piece whose centre lies within ``piece_radius`` outside the circle of a static
-        track last taken from a trusted fit is a part of that obstacle seen whole before (typically
-        its edge at the border of the field of view, or half hidden): it marks the track
-        seen, without moving its centre to the piece's and its radius to the piece's.
+        track last taken from a trusted fit is a part of that obstacle seen whole before
+        (typically its edge at the border of the field of view, or half hidden): it marks
+        the track seen, without moving its centre to the piece's and its radius to the
+        piece's. A piece inside several such circles is the first one's.
         """
-        fits = [k for k, tr in enumerate(self.tracks) if tr.fitted and tr.velocity == (0.0, 0.0)]
+        fits = np.flatnonzero(self.fitted & ~self.velocities.any(axis=1))
         pieces = np.flatnonzero(~trusted)
-        if not fits or not len(pieces):
+        if not len(fits) or not len(pieces):
             return
-        circle = np.asarray([self.tracks[k].centre for k in fits])
-        reach = np.asarray([self.tracks[k].radius for k in fits]) + self.params.piece_radius
+        circle = self.centres[fits]
+        reach = self.radii[fits] + self.params.piece_radius
         gap = np.hypot(
             circle[:, None, 0] - centres[None, pieces, 0],
             circle[:, None, 1] - centres[None, pieces, 1],
         )
         inside = gap <= reach[:, None]
-        for row, col in zip(*np.nonzero(inside), strict=True):
-            k, j = fits[int(row)], int(pieces[col])
-            if j not in matched_det:
-                matched_det.add(j)
-                matched_track.add(k)
-                self.tracks[k].seen = t
+        taken = inside.any(axis=0)
+        owner = fits[inside.argmax(axis=0)[taken]]
+        matched_det[pieces[taken]] = True
+        matched_track[owner] = True
+        self.seen[owner] = t
 
-    def _move(self, tr: _Track, centre: NDArray[np.float64], radius: float, t: float) -> None:
-        """A matched track takes the new circle; its velocity is the slope of its centres
-        from the oldest within ``window`` to now."""
+    def _move(
+        self,
+        rows: NDArray[np.intp],
+        centres: NDArray[np.float64],
+        radii: NDArray[np.float64],
+        trusted: NDArray[np.bool_],
+        t: float,
+    ) -> None:
+        """Matched tracks take their new circles; each one's velocity is the slope of its
+        centres from the oldest within ``window`` to now."""
         p = self.params
-        tr.centre, tr.radius, tr.seen = (float(centre[0]), float(centre[1])), radius, t
-        tr.history.append((t, tr.centre[0], tr.centre[1]))
-        while t - tr.history[0][0] > p.window:
-            tr.history.popleft()
-        t0, x0, y0 = tr.history[0]
-        span = t - t0
-        tr.velocity = (0.0, 0.0)
-        if span >= 0.5 * p.window:
-            vx, vy = (tr.centre[0] - x0) / span, (tr.centre[1] - y0) / span
-            if math.hypot(vx, vy) > p.moving_speed:
-                tr.velocity = (vx, vy)
+        self.centres[rows] = centres
+        self.radii[rows] = radii
+        self.seen[rows] = t
+        self.fitted[rows] = trusted
+        self._history[rows, self._head[rows]] = np.column_stack([np.full(len(rows), t), centres])
+        self._head[rows] = (self._head[rows] + 1) % self._ring
+        history = self._history[rows]
+        stamps = np.where(t - history[..., 0] <= p.window, history[..., 0], np.inf)
+        first = history[np.arange(len(rows)), stamps.argmin(axis=1)]
+        span = t - first[:, 0]
+        slow = span < 0.5 * p.window
+        velocity = (centres - first[:, 1:]) / np.where(slow, 1.0, span)[:, None]
+        still = slow | (np.hypot(velocity[:, 0], velocity[:, 1]) <= p.moving_speed)
+        self.velocities[rows] = np.where(still[:, None], 0.0, velocity)
 
-    def _in_view(self, tr: _Track, scan: Scan) -> bool:
-        """Whether the laser looked at where the track is (so it would have seen it)."""
+    def _in_view(self, scan: Scan) -> NDArray[np.bool_]:
+        """For each track, whether the laser looked at where it is (so it would have
+        seen it)."""
         x, y, yaw = scan.origin
-        dx, dy = tr.centre[0] - x, tr.centre[1] - y
-        d = math.hypot(dx, dy)
-        if d - tr.radius > self.lidar.range_max:
-            return False
-        bearing = (math.atan2(dy, dx) - yaw + math.pi) % (2 * math.pi) - math.pi
-        if abs(bearing) > 0.5 * self.lidar.fov:
-            return False
+        dx, dy = self.centres[:, 0] - x, self.centres[:, 1] - y
+        d = np.hypot(dx, dy)
+        bearing = (np.arctan2(dy, dx) - yaw + math.pi) % (2 * math.pi) - math.pi
+        looked = (d - self.radii <= self.lidar.range_max) & (
+            np.abs(bearing) <= 0.5 * self.lidar.fov
+        )
+        if not looked.any():
+            return looked
         # The beam toward it: if it returned nearer than the track, the track may be
         # hidden behind what it hit; keep it.
-        k = int(np.argmin(np.abs(scan.angles - bearing)))
-        return not scan.ranges[k] < d - tr.radius - self.params.gate
+        angles = scan.angles
+        step = (angles[-1] - angles[0]) / max(len(angles) - 1, 1)
+        k = np.clip(np.rint((bearing - angles[0]) / step), 0, len(angles) - 1).astype(np.intp)
+        seen: NDArray[np.bool_] = looked & ~(scan.ranges[k] < d - self.radii - self.params.gate)
+        return seen
