@@ -163,12 +163,9 @@ def test_a_map_planner_planned_again_starts_from_where_the_robot_is() -> None:
     assert (aim[0] - x) * to_goal[0] + (aim[1] - y) * to_goal[1] > 0.0
 
 
-@pytest.mark.parametrize(("aside", "builds"), [(2.0, 1), (0.0, 2)])
-def test_a_route_is_planned_again_when_the_map_blocks_it_and_only_then(
-    aside: float, builds: int
-) -> None:
-    """Standing still for 2 s: an obstacle 2 m beside the straight route never makes it
-    planned again; one on it does, once (the route then goes round it)."""
+def _plans_standing(aside: float) -> float:
+    """Plans made by a route follower standing still 2 s, an obstacle ``aside`` [m] off
+    its straight route."""
     scenario = _scene([{"centre": [4.0, 4.0 / 9.0 * 5.0 + aside], "radius": 0.3}], robot="jackal")
     plant = KinematicPlant()
     plant.reset(scenario)
@@ -179,4 +176,12 @@ def test_a_route_is_planned_again_when_the_map_blocks_it_and_only_then(
     while plant.state.t < 2.0:
         plant.step(Command(0.0, 0.0), dt)
         sight.view(plant.state.t)
-    assert sight.extras()["lidar_plans"] == builds
+    return sight.extras()["lidar_plans"]
+
+
+def test_a_route_is_planned_again_when_the_map_comes_near_it_and_only_then() -> None:
+    """An obstacle 2 m beside the straight route never makes it planned again (the
+    first plan, at the start, is the only one); one on it does, at most once a second
+    while its cells near the route keep coming in."""
+    assert _plans_standing(2.0) == 1
+    assert 2 <= _plans_standing(0.0) <= 3

@@ -327,11 +327,11 @@ def test_surface_clearance_is_the_nearest_surface_of_any_disc(
     r=st.floats(0.01, 0.5),
     low=st.floats(0.0, 5.0),
 )
-def test_a_disc_blocks_the_route_ahead_only_within_its_inflation(
+def test_a_disc_affects_the_route_ahead_only_within_its_reach(
     x: float, y: float, r: float, low: float
 ) -> None:
-    """Route.blocked_by against the route's points past ``low``, sampled every mm: a
-    disc blocks when its surface comes within the inflation of one of them, and a disc
+    """Route.affected_by against the route's points past ``low``, sampled every mm: a
+    disc affects it when its surface comes within the reach of one of them, and a disc
     beside the part already driven does not."""
     pts = np.array([(0.0, -2.0), (0.5, -0.5), (-0.5, 0.5), (0.0, 2.0)])
     s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
@@ -340,4 +340,4 @@ def test_a_disc_blocks_the_route_ahead_only_within_its_inflation(
     ahead = np.array([route.at(float(t)) for t in np.arange(low, route.length + 1e-3, 1e-3)])
     gap = float(np.min(np.hypot(ahead[:, 0] - x, ahead[:, 1] - y))) - r
     if abs(gap - 0.3) > 2e-3:  # clear of the sampling's own error
-        assert route.blocked_by(np.array([[x, y]]), np.array([r]), low) == (gap < 0.3)
+        assert route.affected_by(np.array([[x, y]]), np.array([r]), low) == (gap < 0.3)

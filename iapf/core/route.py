@@ -264,16 +264,18 @@ class Route:
         Speed allowed at each vertex [m/s] (turns and braking, step 5).
     found
         False when no free path joined start and goal (the straight segment).
-    inflation
-        Clearance [m] the route was planned to keep from every obstacle surface (the
-        robot's half-width plus the margin).
+    reach
+        Clearance [m] within which an obstacle shapes the route: the robot's half-width
+        plus the margin (a free cell's need) plus the comfort (where the cost of a cell
+        stops rising). An obstacle added farther from the route than this changes
+        neither its cells' freedom nor their cost.
     """
 
     points: FloatArray
     s: FloatArray
     speed: FloatArray
     found: bool
-    inflation: float = 0.0
+    reach: float = 0.0
 
     @property
     def length(self) -> float:
@@ -311,10 +313,11 @@ class Route:
         s = float(start[k] + u[k] * length[k])
         return min(max(s, low), high)
 
-    def blocked_by(self, centres: FloatArray, radii: FloatArray, low: float) -> bool:
+    def affected_by(self, centres: FloatArray, radii: FloatArray, low: float) -> bool:
         """Whether a disc (``centres`` (K, 2), ``radii`` (K,) [m]) comes within the
-        route's ``inflation`` of its part past arc length ``low`` [m]: a route planned
-        with that disc in the map would not go there."""
+        route's ``reach`` of its part past arc length ``low`` [m]: only then can a route
+        planned with the disc in the map differ from it there (obstacles added elsewhere
+        leave its cost as it was and raise no other path's cost below it)."""
         if len(radii) == 0:
             return False
         a = max(int(np.searchsorted(self.s, low, side="right")) - 1, 0)
@@ -326,7 +329,7 @@ class Route:
         c = np.asarray(centres, dtype=float)[:, None, :]
         u = np.clip(((c - p) * d).sum(-1) / np.maximum((d * d).sum(-1), 1e-18), 0.0, 1.0)
         gap = np.hypot(*(c - (p + u[..., None] * d)).transpose(2, 0, 1)).min(axis=1) - radii
-        return bool((gap < self.inflation).any())
+        return bool((gap < self.reach).any())
 
     def speed_at(self, s: float, v_now_cap: float, a_max: float) -> float:
         """The fastest speed at arc length ``s`` [m] from which the robot can brake at
@@ -385,4 +388,5 @@ def plan_route(
     keep[-1] = True
     points = points[keep]
     s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(points, axis=0).T))])
-    return Route(points, s, corner_speeds(points, v_max, params.turn_floor), found, inflation)
+    speed = corner_speeds(points, v_max, params.turn_floor)
+    return Route(points, s, speed, found, inflation + params.comfort)

@@ -140,9 +140,10 @@ class RouteTracker:
             return math.inf
         return float(np.min(self.footprint.gaps(x, y, theta, obstacles.centres, obstacles.radii)))
 
-    def blocked_by(self, centres: np.ndarray, radii: np.ndarray) -> bool:
-        """Whether these discs block the route ahead of the progress (:meth:`Route.blocked_by`)."""
-        return self.route.blocked_by(centres, radii, self.progress)
+    def affected_by(self, centres: np.ndarray, radii: np.ndarray) -> bool:
+        """Whether these discs could change the route ahead of the progress
+        (:meth:`Route.affected_by`)."""
+        return self.route.affected_by(centres, radii, self.progress)
 
     def lateral_cap(self, v: float, omega: float) -> float:
         """``v`` [m/s] lowered so the turn's centripetal acceleration ``v |ω|`` stays
@@ -247,9 +248,9 @@ class RouteIapfPlanner:
         v = self.tracker.lateral_cap(v, omega)
         return self.shield.filter(pose, Command(v, omega), obstacles)
 
-    def blocked_by(self, centres: np.ndarray, radii: np.ndarray) -> bool:
-        """Whether obstacles found since it was built (discs) block its route ahead."""
-        return self.tracker.blocked_by(centres, radii)
+    def affected_by(self, centres: np.ndarray, radii: np.ndarray) -> bool:
+        """Whether obstacles found since it was built (discs) could change its route."""
+        return self.tracker.affected_by(centres, radii)
 
 
 class RouteDwaPlanner:
@@ -277,9 +278,9 @@ class RouteDwaPlanner:
         self._held = Command(v, chosen.omega)
         return self._held
 
-    def blocked_by(self, centres: np.ndarray, radii: np.ndarray) -> bool:
-        """Whether obstacles found since it was built (discs) block its route ahead."""
-        return self.tracker.blocked_by(centres, radii)
+    def affected_by(self, centres: np.ndarray, radii: np.ndarray) -> bool:
+        """Whether obstacles found since it was built (discs) could change its route."""
+        return self.tracker.affected_by(centres, radii)
 
 
 def _motion(scenario: Any) -> Motion:

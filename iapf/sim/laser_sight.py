@@ -14,15 +14,17 @@ robot is then (the pose the latest scan was taken from): a route planned again r
 from the robot to the goal, not from the scenario's start, so its follower's progress
 starts where the robot is. When it is built again:
 
-- a planner that can say whether new obstacles block what it planned
-  (:class:`RoutePlanner`; the route followers: the route's own clearance from the
-  cells occupied since, :meth:`iapf.core.route.Route.blocked_by`) is built again when
-  they do, checked after every scan;
+- a planner that can say whether new obstacles could change what it planned
+  (:class:`RoutePlanner`; the route followers: whether a cell occupied since comes
+  within the clearance that shapes the route ahead,
+  :meth:`iapf.core.route.Route.affected_by`) is built again when one does, checked
+  after every scan;
 - any other map planner, whenever the map has grown;
 
-either at most once every ``replan`` seconds. Cells are only ever added, so a route
-that no new cell blocks stays free: it is planned again when the map says it must be,
-not on a clock (in a BARN world a few times a run, not every second).
+either at most once every ``replan`` seconds. Cells are only ever added, and an
+obstacle raises only the cost of cells near it, so a route no new cell comes near is
+still the one that would be planned: it is planned again when the map says it could
+change, not on a clock.
 """
 
 from __future__ import annotations
@@ -141,10 +143,10 @@ class ScanLog:
 
 @runtime_checkable
 class RoutePlanner(Protocol):
-    """A map planner that can say whether new obstacles block what it planned."""
+    """A map planner that can say whether new obstacles could change what it planned."""
 
-    def blocked_by(self, centres: NDArray[np.float64], radii: NDArray[np.float64]) -> bool:
-        """Whether these discs (centres (K, 2), radii (K,) [m]) block its plan ahead."""
+    def affected_by(self, centres: NDArray[np.float64], radii: NDArray[np.float64]) -> bool:
+        """Whether these discs (centres (K, 2), radii (K,) [m]) could change its plan ahead."""
         ...
 
 
@@ -204,10 +206,10 @@ class LaserSight:
         """Build the map planner again if the map asks for it (module docstring)."""
         if not self._fresh:
             return
-        if isinstance(self.planner, RoutePlanner) and not self.planner.blocked_by(
+        if isinstance(self.planner, RoutePlanner) and not self.planner.affected_by(
             *self.map.discs(self._fresh)
         ):
-            self._fresh = []  # checked against this plan: they will never block it
+            self._fresh = []  # checked against this plan: they will never change it
             return
         if t + 1e-9 >= self._replan_at:
             self.planner = self._build()
