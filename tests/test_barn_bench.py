@@ -29,3 +29,14 @@ def test_a_bullet_run_in_world_0_is_timed() -> None:
     speed = measure_barn_run("bullet", 0)
     assert speed.sim_time_s > 0
     assert speed.wall_time_s > 0
+
+
+@pytest.mark.slow
+@pytest.mark.physics
+def test_a_bullet_run_in_world_0_under_the_laser_is_timed() -> None:
+    from iapf.cli.bench import FIGURES
+
+    assert {"barn_bullet_lidar_real_time_factor", "barn_bullet_lidar_over_truth"} <= set(FIGURES)
+    from iapf.batch.barn_bench import barn_lidar_real_time_factor
+
+    assert barn_lidar_real_time_factor("bullet") > 0

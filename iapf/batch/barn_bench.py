@@ -10,6 +10,8 @@ BARN, ``route-iapf``:
 - :func:`barn_over_en3`: that factor over the factor of the same robot, planner and
   plant in the paper's EN3 (3 obstacles), measured in the same process: what 200-400
   cylinders cost, with the machine's load divided out;
+- :func:`barn_lidar_real_time_factor`: the factor of that run under ``sensing: lidar``,
+  and :func:`barn_lidar_over_truth` its ratio to the truth run's in the same process;
 - :func:`barn_pass_estimate`: the minutes a pass of 300 worlds would take on
   ``workers`` processes, from the mean wall time of a run over the carried worlds
   (``300 * mean / workers``, the pool assumed to scale perfectly, which
@@ -85,6 +87,21 @@ def barn_real_time_factor(plant: str, world: int = 0, planner: str = PLANNER) ->
     """The bench keys ``barn_<plant>_real_time_factor`` (targets: Bullet >= 10,
     MuJoCo >= 30)."""
     return measure_barn_run(plant, world, planner).real_time_factor
+
+
+def barn_lidar_real_time_factor(plant: str = "bullet", world: int = 0) -> float:
+    """The bench key ``barn_<plant>_lidar_real_time_factor``: the factor of a run under
+    ``sensing: lidar`` (the laser scanned, perceived and mapped; target on Bullet: >= 8)."""
+    scenario = barn_scenario(barn_sample_dir(), world, ROBOT)
+    lidar = scenario.model_copy(update={"sensing": "lidar"})
+    return _timed(lidar, PLANNER, plant, world).real_time_factor
+
+
+def barn_lidar_over_truth(plant: str = "bullet", world: int = 0) -> float:
+    """Real-time factor under the laser over the factor with the truth, in the same
+    process: what the laser costs a BARN run, with the machine's load divided out."""
+    truth = measure_barn_run(plant, world).real_time_factor
+    return barn_lidar_real_time_factor(plant, world) / truth
 
 
 @dataclass(frozen=True)

@@ -89,6 +89,21 @@ FIGURES.update(
 )
 
 
+def _barn_lidar(over_truth: bool) -> float:
+    from iapf.batch.barn_bench import barn_lidar_over_truth, barn_lidar_real_time_factor
+
+    return barn_lidar_over_truth() if over_truth else barn_lidar_real_time_factor()
+
+
+# The same Bullet run under sensing: lidar, and its factor over the truth run's.
+FIGURES.update(
+    {
+        "barn_bullet_lidar_real_time_factor": lambda: _barn_lidar(over_truth=False),
+        "barn_bullet_lidar_over_truth": lambda: _barn_lidar(over_truth=True),
+    }
+)
+
+
 def _planner_figure(planner: str, count: int) -> Callable[[], float]:
     return lambda: bench.planner_evals_per_s(planner, count)
 
