@@ -135,6 +135,16 @@ def test_an_obstacle_at_the_border_of_the_view_keeps_its_circle() -> None:
         assert view.radii[0] == pytest.approx(0.5, abs=0.06)
 
 
+def _route_follower_sighted(scenario: Scenario) -> tuple[KinematicPlant, LaserSight]:
+    """A kinematic plant at the start of ``scenario`` and route-iapf's sight, scanned once."""
+    plant = KinematicPlant()
+    plant.reset(scenario)
+    sight = LaserSight(scenario, "route-iapf")
+    sight.attach(plant)
+    sight.view(0.0)
+    return plant, sight
+
+
 def test_a_map_planner_planned_again_starts_from_where_the_robot_is() -> None:
     """Rebuilt on the grown map, the route runs from the robot to the goal and its moving
     goal lies ahead of the robot (a route from the scenario's start put it behind: the
@@ -143,12 +153,8 @@ def test_a_map_planner_planned_again_starts_from_where_the_robot_is() -> None:
     scenario = _scene(
         [{"centre": [13.0, 0.0], "radius": 0.3}], robot="jackal", goal={"x": 16.0, "y": 0.0}
     )
-    plant = KinematicPlant()
-    plant.reset(scenario)
-    sight = LaserSight(scenario, "route-iapf")
-    sight.attach(plant)
+    plant, sight = _route_follower_sighted(scenario)
     dt = scenario.simulation.dt
-    sight.view(0.0)
     first = sight.planner
     while sight.planner is first:  # straight along x
         plant.step(Command(0.5, 0.0), dt)
@@ -167,12 +173,8 @@ def _plans_standing(aside: float) -> float:
     """Plans made by a route follower standing still 2 s, an obstacle ``aside`` [m] off
     its straight route."""
     scenario = _scene([{"centre": [4.0, 4.0 / 9.0 * 5.0 + aside], "radius": 0.3}], robot="jackal")
-    plant = KinematicPlant()
-    plant.reset(scenario)
-    sight = LaserSight(scenario, "route-iapf")
-    sight.attach(plant)
+    plant, sight = _route_follower_sighted(scenario)
     dt = scenario.simulation.dt
-    sight.view(0.0)
     while plant.state.t < 2.0:
         plant.step(Command(0.0, 0.0), dt)
         sight.view(plant.state.t)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 
@@ -226,6 +227,15 @@ def test_route_iapf_crosses_carried_barn_worlds_on_mujoco(world: int) -> None:
     assert result.reason is Reason.REACHED, result.message
 
 
+def _zigzag() -> Route:
+    pts = np.array([(0.0, -2.0), (0.5, -0.5), (-0.5, 0.5), (0.0, 2.0)])
+    s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
+    return Route(pts, s, corner_speeds(pts, 1.0, 0.25), True)
+
+
+_ZIGZAG = _zigzag()
+
+
 @settings(max_examples=40, deadline=None)
 @given(
     x=st.floats(-3.0, 3.0),
@@ -238,9 +248,7 @@ def test_progress_stays_in_its_window_and_is_the_nearest_point_there(
 ) -> None:
     """Route.project returns an arc length in [low, high], and no point of the route in
     that window is nearer (x, y) than the point it returns."""
-    pts = np.array([(0.0, -2.0), (0.5, -0.5), (-0.5, 0.5), (0.0, 2.0)])
-    s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
-    route = Route(pts, s, corner_speeds(pts, 1.0, 0.25), True)
+    route = _ZIGZAG
     high = min(low + span, route.length)
     low = min(low, high)
     got = route.project(x, y, low, high)
@@ -333,9 +341,7 @@ def test_a_disc_affects_the_route_ahead_only_within_its_reach(
     """Route.affected_by against the route's points past ``low``, sampled every mm: a
     disc affects it when its surface comes within the reach of one of them, and a disc
     beside the part already driven does not."""
-    pts = np.array([(0.0, -2.0), (0.5, -0.5), (-0.5, 0.5), (0.0, 2.0)])
-    s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
-    route = Route(pts, s, corner_speeds(pts, 1.0, 0.25), True, 0.3)
+    route = dataclasses.replace(_ZIGZAG, reach=0.3)
     low = min(low, route.length)
     ahead = np.array([route.at(float(t)) for t in np.arange(low, route.length + 1e-3, 1e-3)])
     gap = float(np.min(np.hypot(ahead[:, 0] - x, ahead[:, 1] - y))) - r
