@@ -187,3 +187,40 @@ def test_a_route_is_planned_again_when_the_map_comes_near_it_and_only_then() -> 
     while its cells near the route keep coming in."""
     assert _plans_standing(2.0) == 1
     assert 2 <= _plans_standing(0.0) <= 3
+
+
+def test_a_wall_of_touching_cylinders_is_not_fitted_as_a_circle_over_free_ground() -> None:
+    """Touching 0.075 m cylinders along a gentle arc (a BARN wall) fit a circle of about
+    a metre whose disc reaches out beside the wall, over ground the laser sees empty:
+    that circle is not shown (the wall is covered by pieces), and a lone 0.5 m
+    cylinder is still fitted."""
+    from iapf.sim.perception import detections
+
+    centre, bend = np.array([4.0, 0.0]), 1.5
+    angles = np.pi + np.linspace(-0.35, 0.35, 12)  # the arc facing the robot at the origin
+    wall = [
+        {"centre": (centre + bend * np.array([np.cos(a), np.sin(a)])).tolist(), "radius": 0.075}
+        for a in angles
+    ]
+    plant = KinematicPlant()
+    plant.reset(_scene(wall, goal={"x": -3.0, "y": 5.0}, allow_overlap=True))
+    _, radii, trusted = detections(plant.scan(), PerceptionParams())
+    assert len(radii)
+    assert not trusted.any()
+    assert radii.max() < 0.2
+    # The wall's returns do make a trusted fit (radius, residual, convex side): it is
+    # the ground seen through its disc that refuses it.
+    from iapf.sim.perception import _clustered, _fits, _seen_through, _trusted
+
+    scan = plant.scan()
+    pts, starts, ends = _clustered(scan, PerceptionParams().gap)
+    k = int(np.argmax(ends - starts))
+    fit_centre, size, good = _fits(pts, starts[k : k + 1], ends[k : k + 1])
+    sensor = np.asarray(scan.origin[:2])
+    assert good[0]
+    assert _trusted(fit_centre[0], size[0], pts[starts[k] : ends[k]], sensor, PerceptionParams())
+    assert _seen_through(fit_centre[0], float(size[0, 0]), scan, PerceptionParams().gap)
+    lone = KinematicPlant()
+    lone.reset(_scene([{"centre": [3.0, 0.0], "radius": 0.5}]))
+    _, radii, trusted = detections(lone.scan(), PerceptionParams())
+    assert trusted.sum() == 1

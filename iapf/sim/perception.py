@@ -8,7 +8,10 @@ Each scan (:class:`iapf.world.lidar.Scan`, taken at the laser's rate) becomes ci
    with a radius in ``[fit_min_radius, fit_max_radius]``, a residual within
    ``fit_residual`` and a centre beyond the returns (seen from the sensor) is that
    circle, unless the border of the field of view cuts it (its arc ends where the
-   laser stops looking, not where the obstacle does); any other cluster is covered
+   laser stops looking, not where the obstacle does) or a beam of the scan went
+   more than ``gap`` into its disc (the laser saw free space there: a wall of
+   touching cylinders fits a large circle that reaches out beside the wall); any
+   other cluster is covered
    by pieces of at most ``2 piece_radius`` along it, each the smallest circle about
    its mean that holds its returns, plus ``margin``. Only surfaces the laser saw
    become obstacles: nothing behind them.
@@ -43,6 +46,7 @@ from scipy.spatial import cKDTree  # type: ignore[import-untyped]
 
 from iapf.core.params import STRICT, param
 from iapf.core.planning import ObstacleView
+from iapf.core.raycast import first_hits
 from iapf.world.lidar import LidarParams, Scan
 
 
@@ -179,7 +183,12 @@ def detections(
     if len(tried):
         centre, size, good = _fits(pts, starts[tried], ends[tried])
         for n, k in enumerate(tried.tolist()):
-            if good[n] and _trusted(centre[n], size[n], pts[starts[k] : ends[k]], sensor, params):
+            seen = pts[starts[k] : ends[k]]
+            if (
+                good[n]
+                and _trusted(centre[n], size[n], seen, sensor, params)
+                and not _seen_through(centre[n], float(size[n, 0]), scan, params.gap)
+            ):
                 cs.append((float(centre[n, 0]), float(centre[n, 1])))
                 rs.append(float(size[n, 0]))
                 fitted[k] = True
@@ -222,6 +231,17 @@ def _pieces(
     reach = np.zeros(len(count))
     np.maximum.at(reach, label, np.hypot(*(group - centre[label]).T))
     return centre, reach + params.margin
+
+
+def _seen_through(centre: NDArray[np.float64], radius: float, scan: Scan, gap: float) -> bool:
+    """Whether a beam of ``scan`` went more than ``gap`` [m] into the disc, or through
+    it without a return: the laser saw free space where the circle would be (a wall
+    of touching small cylinders fits a large circle whose disc reaches out beside
+    the wall, over ground the laser saw empty)."""
+    x, y, yaw = scan.origin
+    enter = first_hits((x, y), scan.angles + yaw, centre[None, :], np.array([radius]), math.inf)
+    looked = np.isfinite(enter)
+    return bool(np.any(scan.ranges[looked] > enter[looked] + gap))
 
 
 def _trusted(
