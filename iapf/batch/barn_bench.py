@@ -18,7 +18,9 @@ BARN, ``route-iapf``:
   ``process_pool_speedup_2_workers`` measures apart), and the same for the worst case
   where every run lasts to the 100 s limit (``300 * (100 s / factor) / workers``).
 
-On a shared machine these vary by tens of percent from call to call.
+Each run is timed the second time it runs in the process (:func:`_timed`): the first
+pays the imports and first-use work a pool worker pays once for all its runs. On a
+shared machine these vary by tens of percent from call to call.
 """
 
 from __future__ import annotations
@@ -56,7 +58,11 @@ class BarnSpeed:
 
 
 def _timed(scenario: Scenario, planner: str, plant: str, world: int) -> BarnSpeed:
-    outcome = execute(RunSpec(scenario, planner, plant))
+    """The second of two runs of the same spec: the first pays what only a worker's
+    first run pays (imports, the engine's and the registry's first-use work)."""
+    spec = RunSpec(scenario, planner, plant)
+    execute(spec)
+    outcome = execute(spec)
     if outcome.metrics is None:
         raise BatchError(f"BARN world {world} on {plant}: {outcome.error}")
     return BarnSpeed(world, outcome.metrics.sim_time_s, outcome.wall_time_s)
