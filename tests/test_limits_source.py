@@ -6,14 +6,16 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
+from typing import Any
 
 import numpy as np
 import pytest
 
-from iapf.core import dwa, robust, route_follow
+from iapf.core import dwa
 from iapf.core.numerics import ARRAY
 from iapf.core.shield import Motion
 from iapf.sim.limits import CommandLimits
+from iapf.sim.registry import make_planner
 from iapf.world.scenario import Scenario, scenario_from_mapping
 
 
@@ -31,13 +33,12 @@ def _scene(robot: str, **controller: float) -> Scenario:
 
 
 def _limits_of(name: str, scenario: Scenario) -> Motion:
+    planner: Any = make_planner(name, scenario)
     if name == "dwa":
-        return dwa.make(scenario).motion
-    if name == "iapf-robust":
-        return robust.make(scenario).shield.motion
-    if name == "route-iapf":
-        return route_follow.make_iapf(scenario).shield.motion
-    return route_follow.make_dwa(scenario).dwa.motion
+        return planner.motion  # type: ignore[no-any-return]
+    if name in ("iapf-robust", "route-iapf"):
+        return planner.shield.motion  # type: ignore[no-any-return]
+    return planner.dwa.motion  # type: ignore[no-any-return]
 
 
 PLANNERS = ("dwa", "iapf-robust", "route-iapf", "route-dwa")
@@ -79,7 +80,7 @@ def _changed_by_the_limiter(limits: CommandLimits, pairs: list[tuple[float, floa
 
 def test_the_skid_bases_dynamic_window_holds_only_commands_its_wheels_follow() -> None:
     scenario = _scene("jackal")
-    planner = dwa.make(scenario)
+    planner: Any = make_planner("dwa", scenario)
     pairs = _window(planner)
     assert len(pairs) > 500
     assert _changed_by_the_limiter(CommandLimits(scenario.robot), pairs) == 0
@@ -89,7 +90,7 @@ def test_the_window_check_finds_limits_taken_from_the_geometric_track() -> None:
     # The Jackal's wheels are commanded as if 1.5 track apart; a window built with the
     # geometric half track holds turns the limiter then slows: the check says no.
     scenario = _scene("jackal")
-    planner = dwa.make(scenario)
+    planner: Any = make_planner("dwa", scenario)
     geometric = dataclasses.replace(planner.motion, half_track=0.5 * scenario.robot.track)
     wrong = dwa.DwaPlanner(geometric, scenario.controller, planner.params)
     assert _changed_by_the_limiter(CommandLimits(scenario.robot), _window(wrong)) > 0

@@ -133,3 +133,94 @@ def test_an_obstacle_at_the_border_of_the_view_keeps_its_circle() -> None:
         assert view.size == 1, view
         assert _nearest(view.centres, 5.0, 5.0) < 0.05
         assert view.radii[0] == pytest.approx(0.5, abs=0.06)
+
+
+def _route_follower_sighted(scenario: Scenario) -> tuple[KinematicPlant, LaserSight]:
+    """A kinematic plant at the start of ``scenario`` and route-iapf's sight, scanned once."""
+    plant = KinematicPlant()
+    plant.reset(scenario)
+    sight = LaserSight(scenario, "route-iapf")
+    sight.attach(plant)
+    sight.view(0.0)
+    return plant, sight
+
+
+def test_a_map_planner_planned_again_starts_from_where_the_robot_is() -> None:
+    """Rebuilt on the grown map, the route runs from the robot to the goal and its moving
+    goal lies ahead of the robot (a route from the scenario's start put it behind: the
+    follower turned back after every rebuild)."""
+    # On the straight route, first in the laser's 10 m range after about 3 m.
+    scenario = _scene(
+        [{"centre": [13.0, 0.0], "radius": 0.3}], robot="jackal", goal={"x": 16.0, "y": 0.0}
+    )
+    plant, sight = _route_follower_sighted(scenario)
+    dt = scenario.simulation.dt
+    first = sight.planner
+    while sight.planner is first:  # straight along x
+        plant.step(Command(0.5, 0.0), dt)
+        sight.view(plant.state.t)  # the planner is rebuilt here, at this pose
+        assert plant.state.t < 10.0
+    x, y = plant.state.x, plant.state.y
+    assert x > 2.5
+    route = sight.planner.tracker.route  # type: ignore[attr-defined]
+    assert route.points[0] == pytest.approx((x, y), abs=1e-9)
+    aim = sight.planner.tracker.advance(x, y)  # type: ignore[attr-defined]
+    to_goal = (scenario.goal.x - x, scenario.goal.y - y)
+    assert (aim[0] - x) * to_goal[0] + (aim[1] - y) * to_goal[1] > 0.0
+
+
+def _plans_standing(aside: float) -> float:
+    """Plans made by a route follower standing still 2 s, an obstacle ``aside`` [m] off
+    its straight route."""
+    scenario = _scene([{"centre": [4.0, 4.0 / 9.0 * 5.0 + aside], "radius": 0.3}], robot="jackal")
+    plant, sight = _route_follower_sighted(scenario)
+    dt = scenario.simulation.dt
+    while plant.state.t < 2.0:
+        plant.step(Command(0.0, 0.0), dt)
+        sight.view(plant.state.t)
+    return sight.extras()["lidar_plans"]
+
+
+def test_a_route_is_planned_again_when_the_map_comes_near_it_and_only_then() -> None:
+    """An obstacle 2 m beside the straight route never makes it planned again (the
+    first plan, at the start, is the only one); one on it does, at most once a second
+    while its cells near the route keep coming in."""
+    assert _plans_standing(2.0) == 1
+    assert 2 <= _plans_standing(0.0) <= 3
+
+
+def test_a_wall_of_touching_cylinders_is_not_fitted_as_a_circle_over_free_ground() -> None:
+    """Touching 0.075 m cylinders along a gentle arc (a BARN wall) fit a circle of about
+    a metre whose disc reaches out beside the wall, over ground the laser sees empty:
+    that circle is not shown (the wall is covered by pieces), and a lone 0.5 m
+    cylinder is still fitted."""
+    from iapf.sim.perception import detections
+
+    centre, bend = np.array([4.0, 0.0]), 1.5
+    angles = np.pi + np.linspace(-0.35, 0.35, 12)  # the arc facing the robot at the origin
+    wall = [
+        {"centre": (centre + bend * np.array([np.cos(a), np.sin(a)])).tolist(), "radius": 0.075}
+        for a in angles
+    ]
+    plant = KinematicPlant()
+    plant.reset(_scene(wall, goal={"x": -3.0, "y": 5.0}, allow_overlap=True))
+    _, radii, trusted = detections(plant.scan(), PerceptionParams())
+    assert len(radii)
+    assert not trusted.any()
+    assert radii.max() < 0.2
+    # The wall's returns do make a trusted fit (radius, residual, convex side): it is
+    # the ground seen through its disc that refuses it.
+    from iapf.sim.perception import _clustered, _fits, _seen_through, _trusted
+
+    scan = plant.scan()
+    pts, starts, ends = _clustered(scan, PerceptionParams().gap)
+    k = int(np.argmax(ends - starts))
+    fit_centre, size, good = _fits(pts, starts[k : k + 1], ends[k : k + 1])
+    sensor = np.asarray(scan.origin[:2])
+    assert good[0]
+    assert _trusted(fit_centre[0], size[0], pts[starts[k] : ends[k]], sensor, PerceptionParams())
+    assert _seen_through(fit_centre[0], float(size[0, 0]), scan, PerceptionParams().gap)
+    lone = KinematicPlant()
+    lone.reset(_scene([{"centre": [3.0, 0.0], "radius": 0.5}]))
+    _, radii, trusted = detections(lone.scan(), PerceptionParams())
+    assert trusted.sum() == 1

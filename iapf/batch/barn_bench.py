@@ -10,13 +10,17 @@ BARN, ``route-iapf``:
 - :func:`barn_over_en3`: that factor over the factor of the same robot, planner and
   plant in the paper's EN3 (3 obstacles), measured in the same process: what 200-400
   cylinders cost, with the machine's load divided out;
+- :func:`barn_lidar_real_time_factor`: the factor of that run under ``sensing: lidar``,
+  and :func:`barn_lidar_over_truth` its ratio to the truth run's in the same process;
 - :func:`barn_pass_estimate`: the minutes a pass of 300 worlds would take on
   ``workers`` processes, from the mean wall time of a run over the carried worlds
   (``300 * mean / workers``, the pool assumed to scale perfectly, which
   ``process_pool_speedup_2_workers`` measures apart), and the same for the worst case
   where every run lasts to the 100 s limit (``300 * (100 s / factor) / workers``).
 
-On a shared machine these vary by tens of percent from call to call.
+Each run is timed the second time it runs in the process (:func:`_timed`): the first
+pays the imports and first-use work a pool worker pays once for all its runs. On a
+shared machine these vary by tens of percent from call to call.
 """
 
 from __future__ import annotations
@@ -54,7 +58,11 @@ class BarnSpeed:
 
 
 def _timed(scenario: Scenario, planner: str, plant: str, world: int) -> BarnSpeed:
-    outcome = execute(RunSpec(scenario, planner, plant))
+    """The second of two runs of the same spec: the first pays what only a worker's
+    first run pays (imports, the engine's and the registry's first-use work)."""
+    spec = RunSpec(scenario, planner, plant)
+    execute(spec)
+    outcome = execute(spec)
     if outcome.metrics is None:
         raise BatchError(f"BARN world {world} on {plant}: {outcome.error}")
     return BarnSpeed(world, outcome.metrics.sim_time_s, outcome.wall_time_s)
@@ -85,6 +93,21 @@ def barn_real_time_factor(plant: str, world: int = 0, planner: str = PLANNER) ->
     """The bench keys ``barn_<plant>_real_time_factor`` (targets: Bullet >= 10,
     MuJoCo >= 30)."""
     return measure_barn_run(plant, world, planner).real_time_factor
+
+
+def barn_lidar_real_time_factor(plant: str = "bullet", world: int = 0) -> float:
+    """The bench key ``barn_<plant>_lidar_real_time_factor``: the factor of a run under
+    ``sensing: lidar`` (the laser scanned, perceived and mapped; target on Bullet: >= 8)."""
+    scenario = barn_scenario(barn_sample_dir(), world, ROBOT)
+    lidar = scenario.model_copy(update={"sensing": "lidar"})
+    return _timed(lidar, PLANNER, plant, world).real_time_factor
+
+
+def barn_lidar_over_truth(plant: str = "bullet", world: int = 0) -> float:
+    """Real-time factor under the laser over the factor with the truth, in the same
+    process: what the laser costs a BARN run, with the machine's load divided out."""
+    truth = measure_barn_run(plant, world).real_time_factor
+    return barn_lidar_real_time_factor(plant, world) / truth
 
 
 @dataclass(frozen=True)

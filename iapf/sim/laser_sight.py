@@ -7,16 +7,31 @@ every control step, and shows the planner the tracked obstacles of the latest sc
 unchanged.
 
 A planner built by name is built from the scenario with no obstacles: nothing of the
-truth reaches it. The planners that plan over a map when built
-(:data:`iapf.sim.registry.MAP_PLANNERS`) are built instead from the map the scans have
-made so far (:class:`ScanMap`, an occupancy grid), and built again every
-``replan`` seconds while the map grows.
+truth reaches it. The planners that declare they need a map
+(:func:`iapf.sim.registry.needs_map`) are built instead from the map the scans have
+made so far (:class:`ScanMap`, an occupancy grid), and built again from where the
+robot is then (the pose the latest scan was taken from): a route planned again runs
+from the robot to the goal, not from the scenario's start, so its follower's progress
+starts where the robot is. When it is built again:
+
+- a planner that can say whether new obstacles could change what it planned
+  (:class:`RoutePlanner`; the route followers: whether a cell occupied since comes
+  within the clearance that shapes the route ahead,
+  :meth:`iapf.core.route.Route.affected_by`) is built again when one does, checked
+  after every scan;
+- any other map planner, whenever the map has grown;
+
+either at most once every ``replan`` seconds. Cells are only ever added, and an
+obstacle raises only the cost of cells near it, so a route no new cell comes near is
+still the one that would be planned: it is planned again when the map says it could
+change, not on a clock.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -25,10 +40,10 @@ from pydantic.dataclasses import dataclass as pydantic_dataclass
 from iapf.core.params import STRICT, param
 from iapf.core.planning import ObstacleView, Planner
 from iapf.sim.perception import PerceptionParams, Tracker
-from iapf.sim.registry import MAP_PLANNERS, make_planner
+from iapf.sim.registry import make_planner, needs_map
 from iapf.sim.scanning import ScanningPlant
-from iapf.world.lidar import Scan
-from iapf.world.scenario import Obstacle, Scenario
+from iapf.world.lidar import LidarModel, Scan
+from iapf.world.scenario import Obstacle, Pose, Scenario
 
 
 @pydantic_dataclass(frozen=True, config=STRICT)
@@ -37,7 +52,9 @@ class MapParams:
 
     cell: float = param(0.05, "m", "Side of a grid cell", gt=0, le=1.0)
     hits: int = param(2, "1", "Returns in a cell before it counts as occupied", ge=1, le=100)
-    replan: float = param(1.0, "s", "Map planners are rebuilt this often while the map grows", gt=0)
+    replan: float = param(
+        1.0, "s", "A map planner is built again at most this often (module docstring)", gt=0
+    )
 
 
 class ScanMap:
@@ -52,16 +69,17 @@ class ScanMap:
         self.params = params
         self._counts: dict[tuple[int, int], int] = {}
         self.occupied: set[tuple[int, int]] = set()
+        self._circles: dict[tuple[int, int], Obstacle] = {}  # made once per cell
 
-    def add(self, scan: Scan) -> int:
-        """Take in a scan's returns; the number of cells newly occupied."""
+    def add(self, scan: Scan) -> list[tuple[int, int]]:
+        """Take in a scan's returns; the cells newly occupied."""
         pts = scan.points()
         if not len(pts):
-            return 0
+            return []
         ij = np.floor(pts / self.params.cell).astype(np.int64)
         # One integer per cell (row-major over a 2^31-wide band) for a 1-D unique.
         keys, counts = np.unique((ij[:, 0] << 32) + ij[:, 1], return_counts=True)
-        new = 0
+        new: list[tuple[int, int]] = []
         need = self.params.hits
         tally, occupied = self._counts, self.occupied
         for key, n in zip(keys.tolist(), counts.tolist(), strict=True):
@@ -70,17 +88,28 @@ class ScanMap:
             tally[cell] = total
             if total >= need and cell not in occupied:
                 occupied.add(cell)
-                new += 1
+                new.append(cell)
         return new
+
+    def discs(
+        self, cells: list[tuple[int, int]]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Centres (K, 2) [m] and radii (K,) [m] of the circles holding these cells (as
+        :meth:`obstacles` makes them)."""
+        c = self.params.cell
+        centres = (np.asarray(cells, dtype=float).reshape(-1, 2) + 0.5) * c
+        return centres, np.full(len(centres), c * math.sqrt(0.5))
 
     def obstacles(self) -> tuple[Obstacle, ...]:
         """The occupied cells as circles holding them (centre, half diagonal)."""
         c = self.params.cell
         radius = c * math.sqrt(0.5)
-        return tuple(
-            Obstacle.model_construct(centre=((i + 0.5) * c, (j + 0.5) * c), radius=radius)
-            for i, j in sorted(self.occupied)
-        )
+        made = self._circles
+        for i, j in self.occupied.difference(made):
+            made[i, j] = Obstacle.model_construct(
+                centre=((i + 0.5) * c, (j + 0.5) * c), radius=radius
+            )
+        return tuple(made[cell] for cell in sorted(self.occupied))
 
 
 #: The scan log keeps one scan in this many seconds [s] (animations draw 10 frames a
@@ -112,6 +141,15 @@ class ScanLog:
         return k if k >= 0 else None
 
 
+@runtime_checkable
+class RoutePlanner(Protocol):
+    """A map planner that can say whether new obstacles could change what it planned."""
+
+    def affected_by(self, centres: NDArray[np.float64], radii: NDArray[np.float64]) -> bool:
+        """Whether these discs (centres (K, 2), radii (K,) [m]) could change its plan ahead."""
+        ...
+
+
 class LaserSight:
     """What the planner sees in one run under ``sensing: lidar`` (module docstring).
 
@@ -127,16 +165,19 @@ class LaserSight:
     def __init__(self, scenario: Scenario, planner: Planner | str) -> None:
         self.scenario = scenario
         self.name = planner if isinstance(planner, str) else None
+        self.mapped = self.name is not None and needs_map(self.name)
         self.map = ScanMap(MapParams())
         self.tracker = Tracker(scenario.lidar, PerceptionParams())
         self.period = scenario.lidar.period
-        self.planner = planner if not isinstance(planner, str) else self._build()
         self.latest: Scan | None = None
+        self.builds = 0
+        self._mount = LidarModel(scenario.lidar, scenario.robot)  # the sensor on the base
+        self.planner = planner if not isinstance(planner, str) else self._build()
         self.scans = 0
         self._plant: ScanningPlant | None = None
         self._next = 0.0
         self._replan_at = 0.0
-        self._grown = False
+        self._fresh: list[tuple[int, int]] = []  # cells occupied since the last build
         self._view = ObstacleView((), (), ())
         self._log: list[tuple[float, NDArray[np.float32], ObstacleView]] = []
 
@@ -154,14 +195,27 @@ class LaserSight:
             self._view = self.tracker.update(scan)
             if not self._log or scan.stamp - self._log[-1][0] >= LOG_PERIOD - 1e-9:
                 self._log.append((scan.stamp, scan.points().astype(np.float32), self._view))
-            self._grown |= self.map.add(scan) > 0
+            fresh = self.map.add(scan)
             while self._next <= t + 1e-9:
                 self._next += self.period
-            if self.name in MAP_PLANNERS and self._grown and t + 1e-9 >= self._replan_at:
-                self.planner = self._build()
-                self._grown = False
-                self._replan_at = t + self.map.params.replan
+            if self.mapped:
+                self._fresh.extend(fresh)
+                self._maybe_rebuild(t)
         return self._view
+
+    def _maybe_rebuild(self, t: float) -> None:
+        """Build the map planner again if the map asks for it (module docstring)."""
+        if not self._fresh:
+            return
+        if isinstance(self.planner, RoutePlanner) and not self.planner.affected_by(
+            *self.map.discs(self._fresh)
+        ):
+            self._fresh = []  # checked against this plan: they will never change it
+            return
+        if t + 1e-9 >= self._replan_at:
+            self.planner = self._build()
+            self._fresh = []
+            self._replan_at = t + self.map.params.replan
 
     def extras(self) -> dict[str, float]:
         """Figures for the run record: scans taken, obstacles shown last, cells mapped."""
@@ -169,6 +223,7 @@ class LaserSight:
             "lidar_scans": float(self.scans),
             "lidar_obstacles_shown": float(self._view.size),
             "lidar_map_cells": float(len(self.map.occupied)),
+            "lidar_plans": float(self.builds),
         }
 
     def log(self) -> ScanLog:
@@ -181,5 +236,11 @@ class LaserSight:
 
     def _build(self) -> Planner:
         assert self.name is not None
-        known = self.map.obstacles() if self.name in MAP_PLANNERS else ()
-        return make_planner(self.name, self.scenario.model_copy(update={"obstacles": known}))
+        self.builds += 1
+        if not self.mapped:
+            return make_planner(self.name, self.scenario.model_copy(update={"obstacles": ()}))
+        update: dict[str, object] = {"obstacles": self.map.obstacles()}
+        if self.latest is not None:  # planned again: from where the robot is now
+            x, y, theta = self._mount.base(self.latest.origin)
+            update["start"] = Pose.model_construct(x=x, y=y, theta=theta)
+        return make_planner(self.name, self.scenario.model_copy(update=update))
