@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from iapf.core.errors import InputFileError
@@ -212,6 +212,7 @@ def test_the_base_pose_is_found_back_from_the_sensor_pose(
     st.floats(-8.0, 8.0),
     st.lists(st.floats(-math.pi, math.pi), min_size=1, max_size=20),
 )
+@example(-3.0, 4.0, [0.0])  # along the box's top side: it never enters
 def test_a_bullet_ray_is_cut_only_where_nothing_lies_beyond(
     x: float, y: float, angles: list[float]
 ) -> None:
@@ -239,6 +240,9 @@ def test_a_bullet_ray_is_cut_only_where_nothing_lies_beyond(
     with np.errstate(divide="ignore", invalid="ignore"):
         entry = np.nanmax(np.where(dirs != 0.0, (near - start) / dirs, -np.inf), axis=1)
     crosses = (entry > 1e-3) & (entry < length - 1e-6)
+    # A ray parallel to a side and on it (or outside that slab) never enters the box.
+    flat = dirs == 0.0
+    crosses &= ~(flat & ((start <= bounds[:2]) | (start >= bounds[2:]))).any(axis=1)
     if crosses.any():
         early = start + (entry[:, None] + 1e-6) * dirs
         assert (
