@@ -126,8 +126,10 @@ def test_bad_input_exits_2(
     assert not list(tmp_path.glob("*.png"))
 
 
-def test_unknown_planner_is_a_usage_error(capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(["field", "EN1", "--planner", "nope"]) == 2
+def test_unknown_planner_is_a_usage_error(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["field", "EN1", "--planner", "nope", "--out", str(tmp_path)]) == 2
     err = capsys.readouterr().err
     assert "unknown planner 'nope'" in err
     assert len(err.strip().splitlines()) == 1
