@@ -19,7 +19,7 @@ import sys
 import tempfile
 import time
 
-from iapf.batch.throughput import dask_over_pool, process_pool_speedup
+from iapf.bench.batch import dask_over_pool, process_pool_speedup
 
 
 def thousand_via_cli() -> float:

@@ -1,10 +1,10 @@
 """Coast-down and launch of each bundled robot in Bullet and MuJoCo, against the spec.
 
 Prints, per robot, the deceleration the spec's own figures give
-(:func:`iapf.sim.rolling.coast_down_deceleration`) and what each engine measures with
-the motors off (:func:`iapf.sim.rolling.measure_coast_down`), then the acceleration
+(:func:`iapf.drive.rolling.coast_down_deceleration`) and what each engine measures with
+the motors off (:func:`iapf.drive.rolling.measure_coast_down`), then the acceleration
 from rest with both motors holding 0.1 N·m, predicted with and without the reflected
-rotor inertia, and measured (:func:`iapf.sim.rolling.measure_launch`).
+rotor inertia, and measured (:func:`iapf.drive.rolling.measure_launch`).
 
 Usage::
 
@@ -16,13 +16,13 @@ from __future__ import annotations
 import argparse
 from dataclasses import asdict
 
-from iapf.sim.registry import make_plant
-from iapf.sim.rolling import (
+from iapf.drive.rolling import (
     coast_down_deceleration,
     launch_acceleration,
     measure_coast_down,
     measure_launch,
 )
+from iapf.sim.registry import make_plant
 from iapf.world.robot import RobotSpec, robot_names
 from iapf.world.scenario import scenario_from_mapping
 

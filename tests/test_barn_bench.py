@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from iapf.batch.barn_bench import BarnSpeed, PassEstimate, measure_barn_run
+from iapf.bench.barn import BarnSpeed, PassEstimate, measure_barn_run
 from iapf.world.assets import barn_sample_dir
 from iapf.world.barn import world_indices
 
@@ -37,6 +37,6 @@ def test_a_bullet_run_in_world_0_under_the_laser_is_timed() -> None:
     from iapf.cli.bench import FIGURES
 
     assert {"barn_bullet_lidar_real_time_factor", "barn_bullet_lidar_over_truth"} <= set(FIGURES)
-    from iapf.batch.barn_bench import barn_lidar_real_time_factor
+    from iapf.bench.barn import barn_lidar_real_time_factor
 
     assert barn_lidar_real_time_factor("bullet") > 0

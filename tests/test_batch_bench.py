@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from iapf.batch import Fault, ProcessPoolFactory, RunSpec
-from iapf.batch.throughput import kinematic_batch, time_batch
+from iapf.bench.batch import kinematic_batch, time_batch
 
 
 def test_kinematic_batch_is_kinematic_and_sized() -> None:

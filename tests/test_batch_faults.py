@@ -8,7 +8,7 @@ import pytest
 
 from iapf.batch import Fault, ProcessPoolFactory, RunSpec, RunStore, run_batch
 from iapf.batch.runner import DIED
-from iapf.batch.throughput import kinematic_batch
+from iapf.bench.batch import kinematic_batch
 
 
 @pytest.mark.slow

@@ -23,7 +23,7 @@ from iapf.batch.executors import DaskFactory, ExecutorFactory, make_factory
 from iapf.batch.options import max_workers
 from iapf.batch.pool import PoolBrokenError, TaskTimeoutError, WorkerDiedError, WorkerPool
 from iapf.batch.runner import TIMED_OUT
-from iapf.batch.throughput import kinematic_batch
+from iapf.bench.batch import kinematic_batch
 from iapf.world.scenario import scenario_from_mapping
 
 

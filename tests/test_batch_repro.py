@@ -24,7 +24,7 @@ from iapf.batch import (
 )
 from iapf.batch.export import export_batch
 from iapf.batch.runner import chunk_size
-from iapf.batch.throughput import kinematic_batch
+from iapf.bench.batch import kinematic_batch
 from iapf.sim.record import VOLATILE_COLUMNS
 
 COMPARED = ("status", "reason", "message", "steps", "reached", "collided", "d_trav_m", "e_rg_m",

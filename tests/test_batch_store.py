@@ -13,7 +13,7 @@ from iapf.batch import Fault, RunOutcome, RunSpec, RunStore, SerialFactory, Stor
 from iapf.batch.export import export_batch
 from iapf.batch.npz import KEYS
 from iapf.batch.store import SCHEMA_VERSION
-from iapf.batch.throughput import kinematic_batch
+from iapf.bench.batch import kinematic_batch
 
 
 @pytest.fixture(scope="module")

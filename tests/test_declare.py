@@ -13,7 +13,7 @@ from pydantic.fields import Field
 from iapf.core.declare import DeclarationError, NoParams, Offers, PlannerDeclaration
 from iapf.core.errors import InputFileError
 from iapf.core.params import STRICT, param
-from iapf.core.robust import RobustParams
+from iapf.planners.robust import RobustParams
 from iapf.sim import registry
 from iapf.sim.laser_sight import LaserSight
 from iapf.world.scenario import resolve_scenario, scenario_from_mapping

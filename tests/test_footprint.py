@@ -11,12 +11,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from iapf.core import dwa
 from iapf.core.control import Command
 from iapf.core.errors import InputFileError
 from iapf.core.footprint import Footprint, box_disc_gap
 from iapf.core.planning import ObstacleView, Pose
 from iapf.core.shield import Shield, rollout_one
+from iapf.planners import dwa
 from iapf.sim.metrics import compute_metrics
 from iapf.sim.plant import KinematicPlant
 from iapf.sim.registry import make_planner

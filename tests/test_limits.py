@@ -10,8 +10,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from iapf.core.control import Command
+from iapf.drive.motor import WheelDrives, torque_bound
 from iapf.sim.limits import CommandLimiter
-from iapf.sim.motor import WheelDrives, torque_bound
 from iapf.sim.plant import KinematicPlant
 from iapf.sim.wheels import WheelMapper
 from iapf.world.robot import load_robot_spec

@@ -11,9 +11,9 @@ from typing import Any
 import numpy as np
 import pytest
 
-from iapf.core import dwa
 from iapf.core.numerics import ARRAY
 from iapf.core.shield import Motion
+from iapf.planners import dwa
 from iapf.sim.limits import CommandLimits
 from iapf.sim.registry import make_planner
 from iapf.world.scenario import Scenario, scenario_from_mapping

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import time
 
-from iapf.sim.loop_bench import time_replay
+from iapf.drive.loop_bench import time_replay
 
 RUNS = [((0.1, -0.1), 1)] * 20_000
 

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 from scenes import as_first_designed
 
-from iapf.core import navfn
 from iapf.core.clearance import build_geometry
 from iapf.core.planners import IapfParams, IapfPlanner, TapfParams, TapfPlanner
-from iapf.core.robust_escape import blocking_side
+from iapf.planners import navfn
+from iapf.planners.robust import blocking_side
 from iapf.sim.declared import context_of
 from iapf.sim.loop import simulate
 from iapf.sim.plant import KinematicPlant

@@ -1,7 +1,7 @@
 """Rolling resistance and reflected rotor inertia from the spec, the same in both engines.
 
 The coast-down checks compare each engine with the spec's own figure
-(:func:`iapf.sim.rolling.coast_down_deceleration`) and with each other; the same check
+(:func:`iapf.drive.rolling.coast_down_deceleration`) and with each other; the same check
 run on a robot whose rolling resistance is removed says no. The launch checks do the
 same for the rotor inertia reflected through the gearbox: with it left out of the
 prediction, or out of the engines, they fail.
@@ -18,7 +18,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from iapf.core.control import Command
-from iapf.sim.rolling import (
+from iapf.drive.rolling import (
     CREEP_SPEED,
     HeldTorque,
     RollingResistance,

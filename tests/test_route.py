@@ -1,4 +1,4 @@
-"""The route over the known map (iapf.core.route) and its followers (route-iapf, route-dwa)."""
+"""The route over the known map (iapf.planners.route.plan) and its followers."""
 
 from __future__ import annotations
 
@@ -12,8 +12,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from iapf.analysis.barn_score import barn_score
-from iapf.core.route import Route, RouteParams, corner_speeds, plan_route, surface_clearance
-from iapf.core.route_follow import half_width
+from iapf.planners.route.follow import half_width
+from iapf.planners.route.plan import (
+    Route,
+    RouteParams,
+    corner_speeds,
+    plan_route,
+    surface_clearance,
+)
 from iapf.sim.loop import Reason, simulate
 from iapf.sim.plant import KinematicPlant
 from iapf.sim.registry import make_plant

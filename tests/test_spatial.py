@@ -86,7 +86,7 @@ def test_cost_grows_gently_against_the_pair_loop(monkeypatch) -> None:  # type: 
     # by far more than any load on the machine could hide (measured ~250x).
     import time
 
-    from iapf.sim.throughput import crowd_scenario
+    from iapf.bench.kinematic import crowd_scenario
 
     sc = crowd_scenario(512)
     obstacles = [o.centre for o in sc.obstacles]
@@ -105,9 +105,9 @@ def test_cost_grows_gently_against_the_pair_loop(monkeypatch) -> None:  # type: 
 
 
 def test_bench_reports_every_planner_at_every_count() -> None:
+    from iapf.bench.kinematic import FORCE_COUNTS, planner_evals_per_s
     from iapf.cli.bench import FIGURES
     from iapf.sim.registry import planner_names
-    from iapf.sim.throughput import FORCE_COUNTS, planner_evals_per_s
 
     for name in planner_names():
         for count in FORCE_COUNTS:

@@ -10,7 +10,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from iapf.physics.wheels import WheelMapper, turn_radius
+from iapf.sim.wheels import WheelMapper, turn_radius
 from iapf.world.robot import RobotSpec, load_robot_spec
 
 SPEC = load_robot_spec()
@@ -87,7 +87,7 @@ def test_saturated_spin_and_straight() -> None:
 
 def test_mapper_and_urdf_modules_do_not_import_pybullet() -> None:
     code = (
-        "import sys, iapf.physics, iapf.physics.wheels, iapf.physics.urdf, iapf.physics.frames;"
+        "import sys, iapf.physics, iapf.sim.wheels, iapf.physics.urdf, iapf.physics.frames;"
         "import iapf.core.planners, iapf.core.control, iapf.sim.metrics, iapf.sim.loop;"
         "import iapf.analysis.deviation;"
         "sys.exit(1 if 'pybullet' in sys.modules else 0)"

@@ -18,13 +18,14 @@ from iapf.batch.summary import group_by, swept_names, wilson_interval
 from iapf.report.figures_style import save_figure
 
 
-def _pyplot() -> Any:
-    import matplotlib
+def _figure(width: float, height: float) -> Any:
+    """A Figure of ``width`` x ``height`` inches with its own Agg canvas (no pyplot)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+    fig = Figure(figsize=(width, height))
+    FigureCanvasAgg(fig)
+    return fig
 
 
 def _done(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
@@ -36,8 +37,8 @@ def success_vs_obstacles(rows: Sequence[dict[str, Any]], path: Path) -> Path | N
     done = _done(rows)
     if not done:
         return None
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    fig = _figure(6.4, 4.0)
+    ax = fig.subplots()
     for (planner, plant), group in group_by(done, lambda r: (r["planner"], r["plant"])).items():
         by_count = group_by(group, lambda r: r["n_obstacles"])
         counts = sorted(by_count, key=int)
@@ -59,7 +60,6 @@ def success_vs_obstacles(rows: Sequence[dict[str, Any]], path: Path) -> Path | N
     ax.legend()
     fig.tight_layout()
     save_figure(fig, path, 120)
-    plt.close(fig)
     return path
 
 
@@ -96,8 +96,8 @@ def sweep_heatmaps(rows: Sequence[dict[str, Any]], folder: Path) -> list[Path]:
         groups = group_by(both, lambda r: (r["planner"], r["plant"]))
         if not groups:
             continue
-        plt = _pyplot()
-        fig, axes = plt.subplots(2, len(groups), figsize=(4.2 * len(groups), 7.0), squeeze=False)
+        fig = _figure(4.2 * len(groups), 7.0)
+        axes = fig.subplots(2, len(groups), squeeze=False)
         for col, ((planner, plant), group) in enumerate(groups.items()):
             xs, ys, success, d_min = _grid(group, a, b)
             for row, (data, label, cmap, vmax) in enumerate(
@@ -124,7 +124,6 @@ def sweep_heatmaps(rows: Sequence[dict[str, Any]], folder: Path) -> list[Path]:
         fig.tight_layout()
         path = folder / f"heatmap_{a}_{b}.png"
         save_figure(fig, path, 110)
-        plt.close(fig)
         written.append(path)
     return written
 
@@ -138,8 +137,8 @@ def deviation_cdf(rows: Sequence[dict[str, Any]], path: Path) -> Path | None:
     done = [r for r in _done(rows) if math.isfinite(r["frechet_to_ideal_m"])]
     if not done:
         return None
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    fig = _figure(6.4, 4.0)
+    ax = fig.subplots()
     for (planner, plant), group in group_by(done, lambda r: (r["planner"], r["plant"])).items():
         values = np.sort([max(r["frechet_to_ideal_m"], 1e-4) for r in group])
         share = np.arange(1, values.size + 1) / values.size
@@ -152,7 +151,6 @@ def deviation_cdf(rows: Sequence[dict[str, Any]], path: Path) -> Path | None:
     ax.legend()
     fig.tight_layout()
     save_figure(fig, path, 120)
-    plt.close(fig)
     return path
 
 

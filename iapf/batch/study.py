@@ -79,7 +79,7 @@ def applies(planner: str, scenario: Scenario) -> bool:
     """Whether ``planner`` can run ``scenario`` at all (its factory accepts it)."""
     if planner != "navigation-function":
         return True
-    from iapf.core.navfn import NAVIGATION_FUNCTION, sphere_world
+    from iapf.planners.navfn import NAVIGATION_FUNCTION, sphere_world
     from iapf.sim.declared import context_of, section_params
 
     try:

@@ -7,7 +7,7 @@ import json
 from collections.abc import Callable
 from typing import Any
 
-from iapf.sim import throughput as bench
+from iapf.bench import kinematic as bench
 
 
 def _kinematic() -> float:
@@ -37,7 +37,7 @@ def _mujoco() -> float:
 
 
 def _pool() -> float:
-    from iapf.batch.throughput import process_pool_speedup
+    from iapf.bench.batch import process_pool_speedup
 
     return float(process_pool_speedup())
 
@@ -54,7 +54,7 @@ FIGURES: dict[str, Callable[[], float]] = {
 
 def _barn_factor(plant: str) -> Callable[[], float]:
     def measure() -> float:
-        from iapf.batch.barn_bench import barn_real_time_factor
+        from iapf.bench.barn import barn_real_time_factor
 
         return barn_real_time_factor(plant)
 
@@ -62,20 +62,20 @@ def _barn_factor(plant: str) -> Callable[[], float]:
 
 
 def _barn_over_en3(plant: str) -> float:
-    from iapf.batch.barn_bench import barn_over_en3
+    from iapf.bench.barn import barn_over_en3
 
     return barn_over_en3(plant)
 
 
 def _barn_pass(worst: bool, plant: str = "bullet") -> float:
-    from iapf.batch.barn_bench import barn_pass_estimate
+    from iapf.bench.barn import barn_pass_estimate
 
     estimate = barn_pass_estimate(plant, workers=2)
     return estimate.worst_minutes if worst else estimate.minutes
 
 
 # BARN (iapf barn's default robot, the planner route-iapf): real-time factor of a run in
-# world 0, and the minutes of a 300-world pass on 2 workers (iapf.batch.barn_bench).
+# world 0, and the minutes of a 300-world pass on 2 workers (iapf.bench.barn).
 FIGURES.update(
     {
         "barn_bullet_real_time_factor": _barn_factor("bullet"),
@@ -90,7 +90,7 @@ FIGURES.update(
 
 
 def _barn_lidar(over_truth: bool) -> float:
-    from iapf.batch.barn_bench import barn_lidar_over_truth, barn_lidar_real_time_factor
+    from iapf.bench.barn import barn_lidar_over_truth, barn_lidar_real_time_factor
 
     return barn_lidar_over_truth() if over_truth else barn_lidar_real_time_factor()
 

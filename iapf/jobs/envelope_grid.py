@@ -27,8 +27,8 @@ from typing import Final
 
 from iapf.batch.spec import RunSpec
 from iapf.core.errors import IapfError
+from iapf.drive.rolling import equivalent_mass
 from iapf.sim.registry import ALL_PLANTS
-from iapf.sim.rolling import equivalent_mass
 from iapf.world.scenario import Scenario, resolve_scenario
 
 #: Axis name -> swept values around the default (the default itself is run once).
@@ -66,7 +66,7 @@ def vary(scenario: Scenario, axis: str, value: float) -> Scenario:
     ``a_max_mps2`` also scales ``alpha_max`` by the same factor, so the wheels'
     acceleration limit moves as one. ``payload_kg`` adds to the chassis mass and
     retunes the driver for the load: the PI gains scale with the inertia each wheel
-    drives, the robot's equivalent mass (:func:`iapf.sim.rolling.equivalent_mass`:
+    drives, the robot's equivalent mass (:func:`iapf.drive.rolling.equivalent_mass`:
     its mass, the wheels' spin and the rotors reflected through the gearboxes, as
     both engines simulate them), so the speed loop keeps its bandwidth (the default
     gains were tuned on the unloaded robot). A grid axis ``row@column=v`` sets

@@ -31,7 +31,6 @@ from iapf.batch.worker import RunOutcome, outcome_record
 from iapf.core.hashing import safe_stem, sha256_json, slug
 from iapf.core.outfile import output_dir, write_output
 from iapf.jobs.config import EvaluateConfig, job_record
-from iapf.jobs.notes import TABLE2_NOTES
 from iapf.jobs.outputs import (
     STORE_MARKER,
     finish_store_job,
@@ -43,6 +42,7 @@ from iapf.jobs.physics_check import (
     with_verdicts,
 )
 from iapf.provenance.outdir import prepare_out
+from iapf.report.notes import TABLE2_NOTES
 from iapf.report.tables import table2_markdown
 from iapf.sim.loop import RunResult, Trajectory
 from iapf.sim.record import RunRecord, write_runs_csv

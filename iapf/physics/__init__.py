@@ -3,7 +3,7 @@
 The pure parts (the wheel-speed mapper, URDF rendering, timing, quaternion arithmetic)
 import no simulator and are safe anywhere. :class:`BulletPlant` and the benchmark
 are loaded on first access (module ``__getattr__``), so ``import iapf.physics`` or
-``import iapf.physics.wheels`` does not import pybullet.
+``import iapf.physics.urdf`` does not import pybullet.
 """
 
 from __future__ import annotations
@@ -11,9 +11,9 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING, Any
 
+from iapf.drive.timing import PhysicsLoopBench, PhysicsRateError
 from iapf.physics.urdf import render_urdf, write_urdf
-from iapf.physics.wheels import WheelMapper, WheelSpeeds
-from iapf.sim.timing import PhysicsLoopBench, PhysicsRateError
+from iapf.sim.wheels import WheelMapper, WheelSpeeds
 
 if TYPE_CHECKING:
     from iapf.physics.bullet_plant import BulletPlant, PlantDiagnostics

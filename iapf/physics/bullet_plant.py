@@ -3,9 +3,9 @@
 Each control step: the command is limited as on every plant
 (:class:`iapf.sim.limits.CommandLimiter`), the wheel-speed mapper turns it into wheel
 speed references; every ``RobotSpec.driver_period`` the wheel drives
-(:class:`iapf.sim.motor.WheelDrives`: PI loop, torque-speed envelope, torque lag)
+(:class:`iapf.drive.motor.WheelDrives`: PI loop, torque-speed envelope, torque lag)
 read the wheel speeds and update their torques, to which the spec's rolling
-resistance (:class:`iapf.sim.rolling.RollingResistance`) adds its wheel torques and
+resistance (:class:`iapf.drive.rolling.RollingResistance`) adds its wheel torques and
 its force on the rear caster; they are applied through ``TORQUE_CONTROL`` (and
 ``applyExternalForce``) and held over the tick: one ``stepSimulation`` call per tick runs
 its physics steps as Bullet substeps (one call per physics step when the control
@@ -33,18 +33,18 @@ from numpy.typing import NDArray
 from iapf.core.closing import Closing
 from iapf.core.control import Command
 from iapf.core.errors import IapfError
+from iapf.drive.engine import FaultSafeStep
+from iapf.drive.motor import WheelDrives
+from iapf.drive.rolling import HeldTorque, RollingResistance
+from iapf.drive.timing import PhysicsRateError, substeps
 from iapf.physics.camera import CameraView, chase_view, dress_world, render_frame
 from iapf.physics.lidar import BulletLaser
 from iapf.physics.readback import Readback
 from iapf.physics.urdf import committed_urdf_path, render_urdf
 from iapf.physics.world import IDENTITY, World, build_world, closest_clearance, configure
-from iapf.sim.engine import FaultSafeStep
 from iapf.sim.limits import CommandLimiter
-from iapf.sim.motor import WheelDrives
 from iapf.sim.plant import State
-from iapf.sim.rolling import HeldTorque, RollingResistance
 from iapf.sim.sensing import PoseSensor
-from iapf.sim.timing import PhysicsRateError, substeps
 from iapf.sim.wheels import WheelMapper
 from iapf.world.lidar import LidarModel, Scan
 from iapf.world.robot import RobotSpec

@@ -7,7 +7,7 @@ physics steps it took divided by the run's wall time. The raw rate is that of ba
 same client and process, replaying the run's wheel torques, physics step by physics
 step, so the robot meets the same contacts. Only the ``stepSimulation`` calls are
 timed in the replay (the torques are set between timed calls; the clocks' own cost is
-subtracted, :func:`iapf.sim.loop_bench.time_replay`), so the ratio is the
+subtracted, :func:`iapf.drive.loop_bench.time_replay`), so the ratio is the
 share of the closed loop's wall time that is physics: the loop's cost includes the
 wheel drivers' per-step work. 1.0 would mean the loop adds nothing.
 """
@@ -16,9 +16,9 @@ from __future__ import annotations
 
 import pybullet as p
 
+from iapf.drive.loop_bench import bench_loop, time_replay
+from iapf.drive.timing import PhysicsLoopBench
 from iapf.physics.bullet_plant import BulletPlant
-from iapf.sim.loop_bench import bench_loop, time_replay
-from iapf.sim.timing import PhysicsLoopBench
 from iapf.world.scenario import Scenario
 
 

@@ -22,7 +22,7 @@ ground):
   default): a ball caster's ball rolls and swivels freely in its socket, so it carries
   load but exerts no traction. What it does exert, its rolling resistance against the
   direction it moves (the spec's ``caster_rolling_friction``), the plant applies at
-  the contact (:mod:`iapf.sim.rolling`), the same way in both engines: the stated
+  the contact (:mod:`iapf.drive.rolling`), the same way in both engines: the stated
   equivalent of a ball that rolls and swivels.
 
 Why two casters: the polar controller may reverse (Eq. 13 lets v < 0) and the

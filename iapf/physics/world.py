@@ -9,10 +9,10 @@ ground_friction`` (0 by default: ideal ball casters). The chassis and the obstac
 keep PyBullet's default lateral friction (0.5); they only meet in a collision, which
 ends the run. Bullet's own rolling and spinning friction are off on every robot link:
 the spec's rolling resistance is applied by the plant, the same way in both engines
-(:mod:`iapf.sim.rolling`).
+(:mod:`iapf.drive.rolling`).
 
 The wheel joints' default velocity motors are switched off (zero force): the wheels
-are driven by torque alone, from the motor model (:mod:`iapf.sim.motor`). Moving
+are driven by torque alone, from the motor model (:mod:`iapf.drive.motor`). Moving
 obstacles are kinematic bodies (mass 0, their velocity set): Bullet carries them
 along, nothing pushes them, and a contact with one sees the relative velocity it
 would really have.

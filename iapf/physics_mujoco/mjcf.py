@@ -13,7 +13,7 @@ dimensions) where Bullet multiplies them. The ground is given zero friction and
 contact's coefficient equals Bullet's. Casters with zero friction use ``condim="1"``
 (frictionless normal contact); wheels, and casters with friction, use ``condim="3"``
 (sliding friction only): the spec's rolling resistance is applied by the plant, the
-same way in both engines (:mod:`iapf.sim.rolling`).
+same way in both engines (:mod:`iapf.drive.rolling`).
 
 Contact filtering (``contype``/``conaffinity``): the robot touches the ground and the
 obstacles; obstacles never touch the ground (a moving one is placed by the plant).

@@ -2,9 +2,9 @@
 
 Each control step: the command is limited (:class:`iapf.sim.limits.CommandLimiter`),
 mapped to wheel speed references (:class:`iapf.sim.wheels.WheelMapper`), and for each
-physics step the wheel drives (:class:`iapf.sim.motor.WheelDrives`) update their
+physics step the wheel drives (:class:`iapf.drive.motor.WheelDrives`) update their
 torques every ``driver_period`` into the two torque actuators, with the spec's rolling
-resistance (:class:`iapf.sim.rolling.RollingResistance`: wheel torques, and a force on
+resistance (:class:`iapf.drive.rolling.RollingResistance`: wheel torques, and a force on
 the rear caster through ``xfrc_applied``) added, moving obstacles are
 placed with their velocity, and ``mj_step`` runs. Then the pose is read from the free
 joint (its frame is the axle midpoint), contacts are scanned once, and the same faults
@@ -20,15 +20,15 @@ import numpy as np
 
 from iapf.core.closing import Closing
 from iapf.core.control import Command
+from iapf.drive.engine import FaultSafeStep
+from iapf.drive.motor import WheelDrives
+from iapf.drive.rolling import HeldTorque, RollingResistance
+from iapf.drive.timing import substeps
 from iapf.physics_mujoco.lidar import mujoco_scan
 from iapf.physics_mujoco.mjcf import render_mjcf
-from iapf.sim.engine import FaultSafeStep
 from iapf.sim.limits import CommandLimiter
-from iapf.sim.motor import WheelDrives
 from iapf.sim.plant import State
-from iapf.sim.rolling import HeldTorque, RollingResistance
 from iapf.sim.sensing import PoseSensor
-from iapf.sim.timing import substeps
 from iapf.sim.wheels import WheelMapper, skid_slip
 from iapf.world.lidar import LidarModel, Scan
 from iapf.world.scenario import Scenario

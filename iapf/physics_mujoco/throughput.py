@@ -4,16 +4,16 @@ The closed loop runs one scenario on a :class:`MujocoPlant`; the raw rate is tha
 bare ``mj_step`` calls in the same world rebuilt from the same scenario, replaying the
 run's wheel torques: each run of steps under one torque is one ``mj_step`` call with
 ``nstep``, as the plant makes it. Only the ``mj_step`` calls are timed in the replay
-(:func:`iapf.sim.loop_bench.time_replay`).
+(:func:`iapf.drive.loop_bench.time_replay`).
 """
 
 from __future__ import annotations
 
 import itertools
 
+from iapf.drive.loop_bench import bench_loop, time_replay
+from iapf.drive.timing import PhysicsLoopBench
 from iapf.physics_mujoco.plant import MujocoPlant
-from iapf.sim.loop_bench import bench_loop, time_replay
-from iapf.sim.timing import PhysicsLoopBench
 from iapf.world.scenario import Scenario
 
 

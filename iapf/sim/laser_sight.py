@@ -17,7 +17,7 @@ starts where the robot is. When it is built again:
 - a planner that can say whether new obstacles could change what it planned
   (:class:`RoutePlanner`; the route followers: whether a cell occupied since comes
   within the clearance that shapes the route ahead,
-  :meth:`iapf.core.route.Route.affected_by`) is built again when one does, checked
+  :meth:`iapf.planners.route.plan.Route.affected_by`) is built again when one does, checked
   after every scan;
 - any other map planner, whenever the map has grown;
 

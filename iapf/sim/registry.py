@@ -56,11 +56,11 @@ BUILTIN_PLANNERS: Final[Mapping[str, str]] = MappingProxyType(
         "tapf": "iapf.core.planners:TAPF",
         "iapf": "iapf.core.planners:IAPF",
         "iapf-literal": "iapf.core.planners:IAPF_LITERAL",
-        "iapf-robust": "iapf.core.robust:ROBUST",
-        "dwa": "iapf.core.dwa:DWA",
-        "navigation-function": "iapf.core.navfn:NAVIGATION_FUNCTION",
-        "route-iapf": "iapf.core.route_follow:ROUTE_IAPF",
-        "route-dwa": "iapf.core.route_follow:ROUTE_DWA",
+        "iapf-robust": "iapf.planners.robust:ROBUST",
+        "dwa": "iapf.planners.dwa:DWA",
+        "navigation-function": "iapf.planners.navfn:NAVIGATION_FUNCTION",
+        "route-iapf": "iapf.planners.route.follow:ROUTE_IAPF",
+        "route-dwa": "iapf.planners.route.follow:ROUTE_DWA",
     }
 )
 

@@ -23,7 +23,7 @@ from hypothesis import strategies as st
 
 from iapf.cli import main
 from iapf.core.clearance import build_geometry
-from iapf.core.robust_escape import blocking_side
+from iapf.planners.robust import blocking_side
 from iapf.sim.loop import simulate
 from iapf.sim.registry import make_planner, make_plant
 from iapf.world.scenario import load_scenario

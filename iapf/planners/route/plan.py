@@ -3,7 +3,7 @@ shortcut against the same map, and the speed a robot can follow it at.
 
 This is how ground navigation crosses dense clutter (BARN's cylinder fields, say): a
 global planner over the map, then a local planner that follows the route
-(:mod:`iapf.core.route_follow`). The steps:
+(:mod:`iapf.planners.route.follow`). The steps:
 
 1. **Clearance field.** Every cell of a grid of ``resolution`` over the scene (start,
    goal and obstacles, padded by ``border``) gets its clearance: the distance from its

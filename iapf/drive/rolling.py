@@ -166,7 +166,7 @@ class RollingResistance:
 
 
 class HeldTorque:
-    """Motors holding one torque, in place of :class:`iapf.sim.motor.WheelDrives`: every
+    """Motors holding one torque, in place of :class:`iapf.drive.motor.WheelDrives`: every
     tick asks ``torque`` [N·m] of both wheels whatever their references (0: switched
     off, a coast-down)."""
 

@@ -1,4 +1,4 @@
-"""Throughput benchmarks behind ``iapf bench``.
+"""Throughput of the planner and the ideal loop behind ``iapf bench``.
 
 Each figure is measured in this process; ratios compare against a baseline run in
 the same process, so a busy machine skews both sides alike.

@@ -12,9 +12,9 @@ import time
 from collections.abc import Callable, Sequence
 from typing import Protocol, TypeVar
 
+from iapf.drive.timing import PhysicsLoopBench
 from iapf.sim.loop import simulate
 from iapf.sim.plant import Plant
-from iapf.sim.timing import PhysicsLoopBench
 from iapf.world.scenario import Scenario
 
 Torques = list[tuple[float, float]]

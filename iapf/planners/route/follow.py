@@ -1,4 +1,4 @@
-"""``route-iapf`` and ``route-dwa``: a route over the known map (:mod:`iapf.core.route`)
+"""``route-iapf`` and ``route-dwa``: a route over the known map (:mod:`iapf.planners.route.plan`)
 followed by a local planner.
 
 Both planners plan the route once, when built, from the scenario's obstacles at
@@ -28,7 +28,7 @@ The followers:
     goal), then the speed caps, then the collision shield (:mod:`iapf.core.shield`),
     which rolls out the footprint itself (the box, at each heading).
 ``route-dwa``
-    The dynamic window approach (:mod:`iapf.core.dwa`, the footprint checked at each
+    The dynamic window approach (:mod:`iapf.planners.dwa`, the footprint checked at each
     arc pose) with the moving goal as its heading target, the real goal's distance
     for its final slow-down, and the speed caps applied to the velocity it chooses.
 
@@ -48,12 +48,12 @@ from pydantic.dataclasses import dataclass as pdataclass
 
 from iapf.core.control import Command, ControllerParams, polar_law
 from iapf.core.declare import Offers, PlannerContext, PlannerDeclaration, RobotView
-from iapf.core.dwa import DwaParams, DwaPlanner
 from iapf.core.footprint import Footprint
 from iapf.core.params import STRICT, param
 from iapf.core.planning import ObstacleView, Output, Pose
-from iapf.core.route import Route, RouteParams, plan_route
 from iapf.core.shield import Motion, Shield, ShieldParams
+from iapf.planners.dwa import DwaParams, DwaPlanner
+from iapf.planners.route.plan import Route, RouteParams, plan_route
 
 
 @pdataclass(frozen=True, config=STRICT)
