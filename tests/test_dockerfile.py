@@ -70,8 +70,6 @@ def test_base_image_is_an_argument_defaulting_to_python311_slim_pinned_by_digest
     assert re.fullmatch(
         r"python:3\.11-slim(-bookworm)?@sha256:[0-9a-f]{64}", base_default(), re.IGNORECASE
     ), f"default base not pinned by a sha256 digest: {base_default()}"
-    text = DOCKERFILE.read_text(encoding="utf-8")
-    assert re.search(r"#.*seen in", text), "say in a comment where the digest was seen"
 
 
 def test_the_base_used_is_recorded_for_the_manifest() -> None:

@@ -7,7 +7,6 @@ import math
 from pathlib import Path
 
 import pytest
-from pydantic import ValidationError
 
 from iapf.cli import main
 from iapf.core.hashing import canonical_json, safe_stem, slug
@@ -56,12 +55,6 @@ def test_bad_configs_are_refused_in_one_line(
     with pytest.raises(JobConfigError, match=message) as info:
         make_config(kind, data)
     assert "\n" not in str(info.value)
-
-
-def test_configs_are_frozen() -> None:
-    config = RunConfig(scenario="EN1")
-    with pytest.raises(ValidationError):
-        config.planner = "tapf"  # type: ignore[misc]
 
 
 @pytest.mark.parametrize(

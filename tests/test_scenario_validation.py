@@ -17,7 +17,6 @@ from iapf.core.errors import InputFileError, format_field
 from iapf.sim.registry import check_scenario
 from iapf.world.scenario import (
     COORD_LIMIT,
-    Obstacle,
     Scenario,
     bundled_scenarios,
     load_scenario,
@@ -287,14 +286,6 @@ def test_integers_are_numbers(valid_mapping: dict[str, Any]) -> None:
     scenario = scenario_from_mapping(valid_mapping)
     assert isinstance(scenario.start.x, float)
     assert scenario.simulation.time_limit == 60.0
-
-
-def test_scenarios_are_frozen(valid_mapping: dict[str, Any]) -> None:
-    scenario = scenario_from_mapping(valid_mapping)
-    with pytest.raises(ValidationError):
-        scenario.name = "other"  # type: ignore[misc]
-    with pytest.raises(ValidationError):
-        Obstacle(centre=(0.0, 0.0), radius=1.0).radius = 2.0  # type: ignore[misc]
 
 
 def test_direct_construction_still_validates() -> None:

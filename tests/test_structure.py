@@ -1,4 +1,4 @@
-"""The package's shape: layer contracts that can fail."""
+"""The package's shape: layer and independence contracts, each of which can fail."""
 
 from __future__ import annotations
 
@@ -52,6 +52,14 @@ def test_the_contracts_hold_on_the_package(package_copy: Path) -> None:
         ("sim/metrics.py", "import pybullet", "pybullet is imported only inside"),
         ("physics/frames.py", "import mujoco", "mujoco is imported only inside"),
         ("sim/plant.py", "import iapf.sim.loop", "No import cycles"),
+        ("planners/navfn.py", "import iapf.world.robot", "Layers"),
+        ("drive/motor.py", "import iapf.physics.frames", "Layers"),
+        ("planners/dwa.py", "import iapf.planners.robust", "dwa and the navigation function are"),
+        ("planners/robust.py", "import iapf.planners.route.plan", "The planners beyond the paper"),
+        ("planners/route/plan.py", "import iapf.planners.route.follow", "Within the route"),
+        ("physics/frames.py", "import iapf.physics_mujoco.mjcf", "The Bullet and MuJoCo plants"),
+        ("bench/kinematic.py", "import iapf.bench.barn", "The speed measurements"),
+        ("drive/motor.py", "import iapf.drive.timing", "Within the drive"),
     ],
 )
 def test_a_forbidden_import_breaks_its_contract(

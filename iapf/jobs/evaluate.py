@@ -36,13 +36,10 @@ from iapf.jobs.outputs import (
     finish_store_job,
     is_store_file,
 )
-from iapf.jobs.physics_check import (
-    ideal_vs_physics_markdown,
-    judge_evaluation,
-    with_verdicts,
-)
+from iapf.jobs.physics_check import judge_evaluation, with_verdicts
 from iapf.provenance.outdir import prepare_out
 from iapf.report.notes import TABLE2_NOTES
+from iapf.report.physics_check import ideal_vs_physics_markdown
 from iapf.report.tables import table2_markdown
 from iapf.sim.loop import RunResult, Trajectory
 from iapf.sim.record import RunRecord, write_runs_csv

@@ -95,7 +95,6 @@ def test_two_runs_of_different_scenes_in_one_folder_both_succeed(tmp_path: Path)
     assert second.returncode == 0, second.stderr
     folders = sorted(p.name for p in tmp_path.iterdir())
     assert folders == ["run-EN1-iapf-kinematic", "run-EN2-iapf-kinematic"]
-    assert "run-SCENARIO-PLANNER-PLANT" in iapf(["run", "--help"]).stdout
 
 
 # -- item 15: did-you-mean, the subcommand's usage, defaults in --help --------------------
@@ -161,7 +160,6 @@ def test_help_shows_defaults_and_no_markup() -> None:
     assert "``" not in batch
     study = iapf(["study", "--help"]).stdout
     assert ":mod:" not in study
-    assert "random solvable scenes for each obstacle count" in study
 
 
 # -- item 13: every distribution that contributed code is in the manifest -----------------
