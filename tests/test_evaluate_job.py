@@ -70,12 +70,12 @@ def test_an_interrupted_evaluation_resumes_without_redoing_finished_runs(tmp_pat
 def test_cli_interrupt_is_one_line_and_exit_130(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import iapf.cli.evaluate as cli_evaluate
+    import iapf.jobs.evaluate as evaluate_job
 
     def interrupted(*args: object, **kwargs: object) -> None:
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(cli_evaluate, "evaluate", interrupted)
+    monkeypatch.setattr(evaluate_job, "evaluate", interrupted)
     argv = ["evaluate", "--out", str(tmp_path / "o"), "--scenario", str(EN1), "--workers", "0"]
     assert main(argv) == 130
     err = capsys.readouterr().err

@@ -7,15 +7,10 @@ given, so logs and pipes stay clean.
 from __future__ import annotations
 
 import sys
-from collections.abc import Callable
 from types import TracebackType
-from typing import Any, TypeVar
+from typing import Any
 
 from tqdm import tqdm
-
-from iapf.batch import RunOutcome, RunSpec
-from iapf.batch.executors import ExecutorFactory
-from iapf.batch.runner import OnRecord
 
 
 class RunBar:
@@ -84,34 +79,34 @@ class RunBar:
         self.close()
 
 
-T = TypeVar("T")
-
-
 def resumed_desc(name: str, skipped: int) -> str:
     """The bar's label: ``name``, and how many runs an earlier call already finished."""
     return f"{name} ({skipped} done before, kept)" if skipped else name
 
 
-def with_progress(
-    name: str,
-    factory: ExecutorFactory,
-    job: Callable[[OnRecord, Callable[[int, int], None]], T],
-    *,
-    quiet: bool = False,
-) -> T:
-    """Run a store job (``job(on_record, on_start)``) under a :class:`RunBar` named
-    ``name``; the bar and ``factory`` are closed however it ends (an interrupt
-    included, which the caller turns into its exit status)."""
-    bar = RunBar(desc=name, quiet=quiet)
+class JobBar:
+    """A job's :class:`iapf.jobs.protocol.Progress` on the terminal: a :class:`RunBar`
+    named after the job, drawn once the job knows how many runs it has to do."""
 
-    def on_start(todo: int, skipped: int) -> None:
-        bar.start(todo, desc=resumed_desc(name, skipped))
+    def __init__(self, name: str, *, quiet: bool = False) -> None:
+        self.name = name
+        self.bar = RunBar(desc=name, quiet=quiet)
 
-    def on_record(spec: RunSpec, outcome: RunOutcome) -> None:
-        bar.advance(failed=outcome.status == "failed")
+    def start(self, todo: int, skipped: int) -> None:
+        """Begin at 0 of ``todo`` runs; ``skipped`` an earlier call finished."""
+        self.bar.start(todo, desc=resumed_desc(self.name, skipped))
 
-    try:
-        return job(on_record, on_start)
-    finally:
-        bar.close()
-        factory.close()
+    def advance(self, *, failed: bool = False) -> None:
+        """One more run finished."""
+        self.bar.advance(failed=failed)
+
+    def __enter__(self) -> JobBar:
+        return self
+
+    def __exit__(
+        self,
+        kind: type[BaseException] | None,
+        value: BaseException | None,
+        trace: TracebackType | None,
+    ) -> None:
+        self.bar.close()

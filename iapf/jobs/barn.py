@@ -36,8 +36,21 @@ from iapf.batch.store import RunStore
 from iapf.batch.summary import IDEAL_PLANT
 from iapf.jobs.config import BarnConfig, job_record
 from iapf.jobs.outputs import STORE_MARKER, finish_store_job, is_store_file, scenario_sources
+from iapf.jobs.protocol import (
+    Job,
+    Launch,
+    Option,
+    Progress,
+    executor_of,
+    field_default,
+    force_option,
+    names_of,
+    on_each_run,
+    quiet_option,
+)
 from iapf.provenance.outdir import check_out, prepare_out
 from iapf.sim.loop import RunResult, Trajectory
+from iapf.sim.registry import planner_names, plant_names
 from iapf.world.barn import worlds_folder
 
 
@@ -191,3 +204,93 @@ def _animations(
             path = out / "animations" / f"barn_{k}_{planner}.gif"
             written += write_animation(path, mine[0].scenario, results)
     return written
+
+
+def _run(config: BarnConfig, launch: Launch, progress: Progress) -> BarnOutput:
+    factory = executor_of(launch)
+    try:
+        return barn(
+            config,
+            launch.folder(),
+            factory,
+            force=launch.force,
+            on_record=on_each_run(progress),
+            on_start=progress.start,
+        )
+    finally:
+        factory.close()
+
+
+_ROBOT = field_default(BarnConfig, "robot")
+_PLANNERS = ",".join(field_default(BarnConfig, "planners"))
+_PLANTS = ",".join(field_default(BarnConfig, "plants"))
+
+JOB: Job[BarnConfig, BarnOutput] = Job(
+    name="barn",
+    help="BARN benchmark: its worlds, the challenge's task and score, every plant",
+    config=BarnConfig,
+    options=(
+        Option(
+            "folder",
+            field="folder",
+            type=Path,
+            help="BARN folder (world_K.world, path_files/)",
+            to_config=str,
+        ),
+        Option("--out", type=Path, default=None, help="output folder (and run store)"),
+        Option("--export", type=Path, default=None, help="write scenario files here"),
+        Option(
+            "--worlds",
+            field="worlds",
+            type=None,
+            help="world numbers, e.g. 0-299 or 0,2,10-20 (default: all)",
+        ),
+        Option("--sample", field="sample", help="uniform sample of N worlds (seeded)"),
+        Option("--seed", field="seed", help="seed of the sample (default 0)"),
+        Option("--robot", field="robot", type=None, help=f"robot (default {_ROBOT})"),
+        Option(
+            "--planners",
+            field="planners",
+            type=names_of(planner_names()),
+            help=f"comma-separated (default: {_PLANNERS})",
+        ),
+        Option(
+            "--plants",
+            field="plants",
+            type=names_of(plant_names()),
+            help=f"comma-separated (default: {_PLANTS})",
+        ),
+        Option(
+            "--animate",
+            field="animate",
+            type=int,
+            default=3,
+            help="animate the N worst worlds (default 3)",
+        ),
+        Option(
+            "--sensing",
+            field="sensing",
+            type=None,
+            choices=("truth", "lidar"),
+            help="what the planners see: the true cylinders, or the laser's (default truth)",
+        ),
+        Option(
+            "--no-figures",
+            field="figures",
+            action="store_true",
+            default=False,
+            help="no figure",
+            to_config=lambda skip: not skip,
+        ),
+        Option("--workers", type=int, default=None, help="processes (0: in this process)"),
+        Option(
+            "--scheduler",
+            type=None,
+            default=None,
+            help="Dask scheduler address (instead of a pool)",
+        ),
+        quiet_option(),
+        force_option(),
+    ),
+    run=_run,
+)

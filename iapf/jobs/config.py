@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Final, Literal
+from typing import Any, Final, Literal, TypeVar
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
@@ -281,6 +281,23 @@ def one_line(exc: ValidationError, where: str = "") -> str:
     return f"{field or 'config'}: {message}{tail}"
 
 
+M = TypeVar("M", bound=BaseModel)
+
+
+def validated(cls: type[M], data: Mapping[str, Any], where: str = "") -> M:
+    """``data`` validated as a ``cls``.
+
+    Raises
+    ------
+    JobConfigError
+        An unknown key or a bad value (one line, naming the field).
+    """
+    try:
+        return cls.model_validate(dict(data))
+    except ValidationError as exc:
+        raise JobConfigError(one_line(exc, where)) from None
+
+
 def make_config(kind: str, data: Mapping[str, Any], where: str = "") -> JobConfig:
     """Validate ``data`` as the configuration of job ``kind``.
 
@@ -292,10 +309,7 @@ def make_config(kind: str, data: Mapping[str, Any], where: str = "") -> JobConfi
     cls = JOB_KINDS.get(kind)
     if cls is None:
         raise JobConfigError(f"{where or 'job'}: unknown job kind {kind!r}")
-    try:
-        config = cls.model_validate({"kind": kind, **data})
-    except ValidationError as exc:
-        raise JobConfigError(one_line(exc, where)) from None
+    config = validated(cls, {"kind": kind, **data}, where)
     assert isinstance(config, JobConfig)
     return config
 

@@ -57,6 +57,16 @@ from iapf.jobs.outputs import (
     is_store_file,
     scenario_sources,
 )
+from iapf.jobs.protocol import (
+    Job,
+    Launch,
+    Option,
+    Progress,
+    executor_of,
+    force_option,
+    on_each_run,
+    quiet_option,
+)
 from iapf.provenance.outdir import check_out, prepare_out
 
 
@@ -338,9 +348,77 @@ def run_envelope(
     return list(done.cells), dict(done.files)
 
 
+def _run(config: EnvelopeConfig, launch: Launch, progress: Progress) -> EnvelopeOutput:
+    factory = executor_of(launch)
+    try:
+        return envelope(
+            config,
+            launch.folder(),
+            factory,
+            force=launch.force,
+            on_record=on_each_run(progress),
+            on_start=progress.start,
+        )
+    finally:
+        factory.close()
+
+
+def _names(text: str) -> list[str]:
+    return [t.strip() for t in text.split(",") if t.strip()]
+
+
+def _scenes(names: Sequence[str]) -> list[str]:
+    """Scenario files as absolute paths (any cwd can reproduce); names as given."""
+    return [str(Path(n).absolute()) if Path(n).is_file() else n for n in names]
+
+
+JOB: Job[EnvelopeConfig, EnvelopeOutput] = Job(
+    name="envelope",
+    help="sweep friction, torque, payload, acceleration and latency; judge agreement",
+    config=EnvelopeConfig,
+    options=(
+        Option("--out", type=Path, required=True, help="output folder (resumable)"),
+        Option(
+            "--envs",
+            field="envs",
+            type=_names,
+            default=list(ENVS),
+            help="comma-separated bundled scene names or scenario files (default EN1-EN6)",
+            to_config=_scenes,
+        ),
+        Option(
+            "--planners",
+            field="planners",
+            type=_names,
+            default=list(PLANNERS),
+            help="any of iapf, tapf",
+        ),
+        Option(
+            "--axes",
+            field="axes",
+            type=_names,
+            default=list(AXES),
+            help=f"any of {', '.join(AXES)}",
+        ),
+        Option(
+            "--sensing",
+            field="sensing",
+            type=None,
+            choices=("truth", "lidar"),
+            help="what the planners see: the true obstacles, or the laser's (default truth)",
+        ),
+        Option("--workers", type=int, default=None, help="processes (0: in this one)"),
+        quiet_option(),
+        force_option(),
+    ),
+    run=_run,
+)
+
+
 __all__ = [
     "AXES",
     "ENVS",
+    "JOB",
     "PLANNERS",
     "EnvelopeError",
     "EnvelopeOutput",

@@ -22,12 +22,14 @@ from pathlib import Path
 
 from iapf.analysis.stationary_search import has_field
 from iapf.batch.executors import make_factory
+from iapf.batch.options import check_workers
 from iapf.batch.runner import run_batch
 from iapf.batch.spec import RunSpec
 from iapf.batch.store import RunStore
 from iapf.batch.summary import IDEAL_PLANT, fill_deviations
 from iapf.batch.verdicts import TwinJudge
 from iapf.batch.worker import RunOutcome, outcome_record
+from iapf.core.errors import IapfError
 from iapf.core.hashing import safe_stem, sha256_json, slug
 from iapf.core.outfile import output_dir, write_output
 from iapf.jobs.config import EvaluateConfig, job_record
@@ -42,10 +44,12 @@ from iapf.jobs.physics_check import (
     judge_evaluation,
     with_verdicts,
 )
+from iapf.jobs.protocol import Job, Launch, Option, Progress, force_option, names_of, quiet_option
 from iapf.provenance.outdir import prepare_out
 from iapf.report.tables import table2_markdown
 from iapf.sim.loop import RunResult, Trajectory
 from iapf.sim.record import RunRecord, write_runs_csv
+from iapf.sim.registry import planner_names, plant_names
 from iapf.world.scenario import Scenario, bundled_scenarios, load_scenario
 
 OnRecord = Callable[[RunRecord], None]
@@ -282,3 +286,71 @@ def _animations(
             folder = output_dir(out, "animations")
             jobs.append((folder / f"{scene.stem}_{planner}.gif", scene.path, runs))
     return write_evaluation_animations(jobs, workers=workers)
+
+
+def _check(launch: Launch) -> None:
+    workers = 2 if launch.workers is None else launch.workers
+    if workers < 0:
+        raise IapfError(f"--workers must be at least 0, got {workers}")
+    check_workers(workers)
+
+
+def _run(config: EvaluateConfig, launch: Launch, progress: Progress) -> Evaluation:
+    def on_record(record: RunRecord) -> None:
+        progress.advance(failed=not record.done or record.reason == "fault")
+
+    return evaluate(
+        config,
+        launch.folder(),
+        workers=2 if launch.workers is None else launch.workers,
+        force=launch.force,
+        retry_failed=launch.retry_failed,
+        on_record=on_record,
+        on_start=progress.start,
+    )
+
+
+JOB: Job[EvaluateConfig, Evaluation] = Job(
+    name="evaluate",
+    help="run the bundled scenarios with every planner on every plant (ideal, Bullet, MuJoCo)",
+    config=EvaluateConfig,
+    options=(
+        Option("--out", type=Path, default=Path("results"), help="output folder"),
+        Option("--planners", field="planners", type=names_of(planner_names()), help=None),
+        Option("--plants", field="plants", type=names_of(plant_names()), help=None),
+        Option(
+            "--scenario",
+            field="scenarios",
+            type=Path,
+            action="append",
+            default=None,
+            help="scenario file (repeatable)",
+            to_config=lambda paths: [str(p.absolute()) for p in paths],  # any cwd reproduces
+        ),
+        Option(
+            "--workers",
+            type=int,
+            default=2,
+            help="worker processes (default 2; 0 runs in this one)",
+        ),
+        Option(
+            "--no-figures",
+            field="figures",
+            action="store_true",
+            default=False,
+            help="skip the figures",
+            to_config=lambda skip: not skip,
+        ),
+        Option("--retry-failed", action="store_true", help="rerun runs stored as failed"),
+        force_option(),
+        Option(
+            "--animate",
+            field="animate",
+            action="store_true",
+            help="animate the IAPF runs, every plant's robot overlaid and labelled",
+        ),
+        quiet_option(),
+    ),
+    run=_run,
+    check=_check,
+)

@@ -35,13 +35,7 @@ from typing import TYPE_CHECKING, Final
 from iapf.core.errors import IapfError
 from iapf.core.hashing import sha256_json
 from iapf.jobs.config import (
-    BarnConfig,
-    BatchConfig,
-    EnvelopeConfig,
-    EvaluateConfig,
     JobConfig,
-    RunConfig,
-    StudyJobConfig,
     job_record,
     parse_job,
 )
@@ -64,7 +58,7 @@ from iapf.provenance.outdir import OutputError, check_out, remove_listed
 from iapf.provenance.tolerance import Tolerance
 
 if TYPE_CHECKING:
-    from iapf.batch.executors import ExecutorFactory
+    pass
 
 #: Suffix of the default folder of a re-run: ``DIR`` is re-run into ``DIR.reproduced``.
 REPRODUCED_SUFFIX: Final = ".reproduced"
@@ -121,54 +115,18 @@ def default_out(original: Path) -> Path:
 
 
 def default_jobs(workers: int = 2) -> dict[str, JobRunner]:
-    """The library job of each kind, run on a local pool of ``workers`` processes."""
+    """The library job of each kind (:data:`iapf.jobs.catalog.JOBS`), run without a
+    progress bar on a local pool of ``workers`` processes."""
+    from iapf.jobs.catalog import JOBS
+    from iapf.jobs.protocol import Launch, Silent
 
-    def run_job(config: JobConfig, out: Path) -> object:
-        from iapf.jobs.run import run
+    def runner(kind: str) -> JobRunner:
+        def run_job(config: JobConfig, out: Path) -> object:
+            return JOBS[kind].run(config, Launch(out, workers=workers), Silent())
 
-        assert isinstance(config, RunConfig)
-        return run(config, out)
+        return run_job
 
-    def evaluate_job(config: JobConfig, out: Path) -> object:
-        from iapf.jobs.evaluate import evaluate
-
-        assert isinstance(config, EvaluateConfig)
-        return evaluate(config, out, workers=workers)
-
-    def pooled_job(config: JobConfig, out: Path) -> object:
-        from iapf.batch.executors import make_factory
-
-        factory = make_factory(workers)
-        try:
-            return _store_job(config, out, factory)
-        finally:
-            factory.close()
-
-    return {
-        "run": run_job,
-        "evaluate": evaluate_job,
-        **{kind: pooled_job for kind in ("batch", "study", "envelope", "barn")},
-    }
-
-
-def _store_job(config: JobConfig, out: Path, factory: ExecutorFactory) -> object:
-    """The batch, study or envelope job of ``config``, on ``factory``."""
-    if isinstance(config, BatchConfig):
-        from iapf.jobs.batch import batch
-
-        return batch(config, out, factory)
-    if isinstance(config, StudyJobConfig):
-        from iapf.jobs.study import study
-
-        return study(config, out, factory)
-    if isinstance(config, BarnConfig):
-        from iapf.jobs.barn import barn
-
-        return barn(config, out, factory)
-    assert isinstance(config, EnvelopeConfig)
-    from iapf.jobs.envelope import envelope
-
-    return envelope(config, out, factory)
+    return {kind: runner(kind) for kind in JOBS}
 
 
 def reproduce(

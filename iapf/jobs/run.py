@@ -10,14 +10,15 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from iapf.core.hashing import safe_stem, sha256_json
+from iapf.core.hashing import safe_stem, sha256_json, slug
 from iapf.jobs.config import RunConfig, job_record
+from iapf.jobs.protocol import Job, Launch, Option, Progress, absolute_if_exists, force_option
 from iapf.provenance.manifest import write_manifest
 from iapf.provenance.outdir import prepare_out
 from iapf.report.recorder import FrameRecorder
 from iapf.sim.loop import RunResult, simulate
 from iapf.sim.record import RunRecord
-from iapf.sim.registry import make_planner, make_plant, plant_takes
+from iapf.sim.registry import make_planner, make_plant, planner_names, plant_names, plant_takes
 from iapf.sim.runio import write_run
 from iapf.world.scenario import resolve_scenario
 
@@ -73,3 +74,63 @@ def run(config: RunConfig, out: Path, *, force: bool = False, gui: bool = False)
         seeds=[],
     )
     return RunOutput(result, record, (traj, summary, *made, manifest))
+
+
+def default_out(config: RunConfig) -> Path:
+    """``run-<scenario>-<planner>-<plant>`` in the current folder (names made safe)."""
+    stem = slug(Path(config.scenario).stem)
+    return Path(f"run-{stem}-{slug(config.planner)}-{slug(config.plant)}")
+
+
+def _run(config: RunConfig, launch: Launch, progress: Progress) -> RunOutput:
+    return run(config, launch.folder(), force=launch.force, gui=launch.gui)  # one run: no bar
+
+
+JOB: Job[RunConfig, RunOutput] = Job(
+    name="run",
+    help="run one scenario with one planner on one plant",
+    config=RunConfig,
+    options=(
+        Option(
+            "scenario",
+            field="scenario",
+            type=None,
+            help="bundled name (EN1..EN6) or a scenario YAML file",
+            to_config=absolute_if_exists,
+        ),
+        Option("--planner", field="planner", choices=planner_names(), help="the planner"),
+        Option("--plant", field="plant", choices=plant_names(), help="the plant"),
+        Option(
+            "--out",
+            type=Path,
+            default=None,
+            help="output folder (default: run-SCENARIO-PLANNER-PLANT, one folder per job, so a "
+            "second run of another scenario does not collide with the first)",
+        ),
+        Option(
+            "--sensing",
+            field="sensing",
+            type=None,
+            choices=("truth", "lidar"),
+            help="what the planner sees: the true obstacles, or the laser's "
+            "(default: the scenario's)",
+        ),
+        Option("--gui", action="store_true", help="open PyBullet's window (bullet plant)"),
+        force_option(),
+        Option(
+            "--animate",
+            field="animate",
+            action="store_true",
+            help="write animation.gif (+ .mp4); a bullet run is drawn over its ideal twin, "
+            "with the simulated robot's camera frames",
+        ),
+        Option(
+            "--check",
+            action="store_true",
+            help="exit with status 1 when the run does not reach the goal (for scripts)",
+        ),
+    ),
+    run=_run,
+    resumable=False,
+    default_out=default_out,
+)

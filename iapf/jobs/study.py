@@ -33,7 +33,20 @@ from iapf.jobs.outputs import (
     is_store_file,
     scenario_sources,
 )
+from iapf.jobs.protocol import (
+    Job,
+    Launch,
+    Option,
+    Progress,
+    executor_of,
+    force_option,
+    names_of,
+    on_each_run,
+    quiet_option,
+    sensing_option,
+)
 from iapf.provenance.outdir import check_out, prepare_out
+from iapf.sim.registry import PAIR_PLANTS, planner_names, plant_names
 
 
 @dataclass(frozen=True)
@@ -140,3 +153,52 @@ def study(
         seeds=_seeds(settings),
     )
     return StudyOutput(report, len(scenes), exported, tuple(written), manifest, index)
+
+
+def _run(config: StudyJobConfig, launch: Launch, progress: Progress) -> StudyOutput:
+    factory = executor_of(launch)
+    try:
+        return study(
+            config,
+            launch.folder(),
+            factory,
+            force=launch.force,
+            on_record=on_each_run(progress),
+            on_start=progress.start,
+        )
+    finally:
+        factory.close()
+
+
+JOB: Job[StudyJobConfig, StudyOutput] = Job(
+    name="study",
+    help="robustness study: every planner on random solvable scenes, on each plant",
+    config=StudyJobConfig,
+    options=(
+        Option("--out", type=Path, required=True, help="output folder (and run store)"),
+        Option("--seed", field="seed", help="scene seed (default 2000)"),
+        Option(
+            "--scenes-per-count",
+            field="scenes_per_count",
+            help="random solvable scenes for each obstacle count",
+        ),
+        Option("--max-obstacles", field="max_obstacles", help="obstacle counts 1..N are studied"),
+        Option(
+            "--planners",
+            field="planners",
+            type=names_of(planner_names()),
+            help="comma-separated (default: all)",
+        ),
+        Option(
+            "--plants",
+            field="plants",
+            type=names_of(plant_names()),
+            help=f"comma-separated (default: {','.join(PAIR_PLANTS)})",
+        ),
+        sensing_option(),
+        Option("--workers", type=int, default=None, help="processes (0: in this process)"),
+        quiet_option(),
+        force_option(),
+    ),
+    run=_run,
+)
