@@ -17,13 +17,14 @@ from pathlib import Path
 
 import pytest
 
-from iapf.batch import ProcessPoolFactory, RunOutcome, RunSpec, RunStore, SerialFactory, run_batch
+from iapf.batch import ProcessPoolFactory, RunSpec, RunStore, SerialFactory, run_batch
 from iapf.batch.errors import BatchError, SchedulerError
 from iapf.batch.executors import DaskFactory, ExecutorFactory, make_factory
 from iapf.batch.options import max_workers
 from iapf.batch.pool import PoolBrokenError, TaskTimeoutError, WorkerDiedError, WorkerPool
 from iapf.batch.runner import TIMED_OUT
 from iapf.batch.throughput import kinematic_batch
+from iapf.sim.record import RunRecord
 from iapf.world.scenario import scenario_from_mapping
 
 
@@ -86,9 +87,9 @@ def test_killing_an_idle_worker_fails_no_run(tmp_path: Path, quick: list[RunSpec
     long = _long_run()
     killed: list[int] = []
 
-    def kill_idle_worker(spec: RunSpec, outcome: RunOutcome) -> None:
+    def kill_idle_worker(spec: RunSpec, record: RunRecord) -> None:
         if spec.run_hash != long.run_hash and not killed:
-            pid = int(outcome.worker.rsplit(":", 1)[1])  # the worker that just finished
+            pid = int(record.worker.rsplit(":", 1)[1])  # the worker that just finished
             os.kill(pid, signal.SIGKILL)
             killed.append(pid)
 

@@ -9,11 +9,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from iapf.batch import Fault, RunOutcome, RunSpec, RunStore, SerialFactory, StoreError, run_batch
+from iapf.batch import Fault, RunSpec, RunStore, SerialFactory, StoreError, run_batch
 from iapf.batch.export import export_batch
 from iapf.batch.npz import KEYS
 from iapf.batch.store import SCHEMA_VERSION
 from iapf.batch.throughput import kinematic_batch
+from iapf.sim.record import RunRecord
 
 
 @pytest.fixture(scope="module")
@@ -24,7 +25,7 @@ def specs() -> list[RunSpec]:
 def _run(specs: list[RunSpec], root: Path, retry_failed: bool = False) -> tuple[int, list[str]]:
     ran: list[str] = []
 
-    def note(spec: RunSpec, outcome: RunOutcome) -> None:
+    def note(spec: RunSpec, record: RunRecord) -> None:
         ran.append(spec.run_hash)
 
     with RunStore(root) as store:

@@ -62,10 +62,10 @@ def _timed(scenario: Scenario, planner: str, plant: str, world: int) -> BarnSpee
     first run pays (imports, the engine's and the registry's first-use work)."""
     spec = RunSpec(scenario, planner, plant)
     execute(spec)
-    outcome = execute(spec)
-    if outcome.metrics is None:
-        raise BatchError(f"BARN world {world} on {plant}: {outcome.error}")
-    return BarnSpeed(world, outcome.metrics.sim_time_s, outcome.wall_time_s)
+    record = execute(spec).record
+    if record.metrics is None:
+        raise BatchError(f"BARN world {world} on {plant}: {record.error}")
+    return BarnSpeed(world, record.metrics.sim_time_s, record.wall_time_s)
 
 
 def measure_barn_run(

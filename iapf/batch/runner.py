@@ -47,6 +47,7 @@ from iapf.batch.pool import PoolBrokenError, TaskTimeoutError, WorkerDiedError, 
 from iapf.batch.spec import RunSpec, unique_specs
 from iapf.batch.store import RunStore
 from iapf.batch.worker import RunOutcome, describe_exception, execute_chunk, failed_outcome
+from iapf.sim.record import RunRecord
 
 _LOG = logging.getLogger(__name__)
 
@@ -89,7 +90,7 @@ class BatchReport:
     wall_time_s: float = 0.0
 
 
-OnRecord = Callable[[RunSpec, RunOutcome], None]
+OnRecord = Callable[[RunSpec, RunRecord], None]
 
 
 def _shutdown(executor: Executor) -> None:
@@ -124,13 +125,13 @@ class _Loop:
         self.timed_out: list[str] = []
 
     def record(self, spec: RunSpec, outcome: RunOutcome) -> None:
-        self.store.record(spec, outcome)
-        if outcome.status == "done":
+        record = self.store.record(spec, outcome)
+        if record.done:
             self.done += 1
         else:
             self.failed += 1
         if self.on_record is not None:
-            self.on_record(spec, outcome)
+            self.on_record(spec, record)
 
     def submit(self, specs: tuple[RunSpec, ...]) -> bool:
         try:
@@ -283,7 +284,7 @@ def run_batch(
     retry_failed
         Run again the runs recorded as ``failed``.
     on_record
-        Called in this process after each run is stored (progress bars).
+        Called in this process with each run's record as it is stored (progress bars).
     on_start
         Called once with (runs to do, runs skipped) before the first submission.
 

@@ -34,6 +34,7 @@ import math
 import os
 import sqlite3
 from collections.abc import Iterable
+from dataclasses import replace
 from pathlib import Path
 from typing import Any, Final
 
@@ -43,7 +44,7 @@ from numpy.typing import NDArray
 from iapf.batch.errors import StoreError
 from iapf.batch.npz import decode_trajectory
 from iapf.batch.spec import RunSpec
-from iapf.batch.worker import RunOutcome, outcome_record
+from iapf.batch.worker import RunOutcome
 from iapf.core.closing import Closing
 from iapf.core.hashing import sha256_hex
 from iapf.core.outfile import check_not_link, write_output
@@ -216,8 +217,9 @@ class RunStore(Closing):
             )
         return True
 
-    def record(self, spec: RunSpec, outcome: RunOutcome) -> None:
-        """Store one outcome: trajectory file first (atomic rename), then the row."""
+    def record(self, spec: RunSpec, outcome: RunOutcome) -> RunRecord:
+        """Store one outcome: trajectory file first (atomic rename), then the row; the
+        record as stored (where its samples are kept, when it was recorded)."""
         rel: str | None = None
         digest: str | None = None
         if outcome.npz is not None:
@@ -226,7 +228,7 @@ class RunStore(Closing):
             rel = str(path.relative_to(self.root))
             digest = sha256_hex(outcome.npz)
         finished = dt.datetime.now(dt.UTC).isoformat(timespec="seconds")
-        rec = outcome_record(spec, outcome, trajectory=rel or "", finished_at=finished)
+        rec = replace(outcome.record, trajectory=rel or "", finished_at=finished)
         row: dict[str, Any] = {c: getattr(rec, c) for c in _PLAIN_COLUMNS}
         row |= {c: sql_value(rec.value(c)) for c in _NUMERIC_COLUMNS}
         row |= {"overrides": json.dumps(dict(spec.overrides)), "trajectory": rel}
@@ -245,6 +247,7 @@ class RunStore(Closing):
             self._db.execute(
                 f"INSERT OR REPLACE INTO runs ({names}) VALUES ({marks})", list(row.values())
             )
+        return rec
 
     def set_deviations(self, values: Iterable[tuple[str, float, float]]) -> None:
         """Store (hash, Fréchet distance [m], time-aligned RMS [m]) to each run's ideal twin."""

@@ -16,7 +16,7 @@ import socket
 import time
 import traceback
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any
 
 from iapf.batch.npz import encode_trajectory
 from iapf.batch.spec import Fault, RunSpec
@@ -27,49 +27,54 @@ from iapf.sim.registry import make_plant
 
 _LOG = logging.getLogger(__name__)
 
-Status = Literal["done", "failed"]
-
 
 @dataclass(frozen=True)
 class RunOutcome:
-    """What a worker sends back for one run.
+    """What a worker sends back for one run: its record and its samples.
 
     Attributes
     ----------
-    run_hash
-        The run's :attr:`RunSpec.run_hash`.
-    status
-        ``"done"`` (the simulation ended with a termination reason, any reason) or
-        ``"failed"`` (it raised, or its worker died).
-    error
-        Why it failed (exception type, message and the innermost traceback lines);
-        empty when done.
-    reason, message
-        The :class:`iapf.sim.loop.Reason` value and its message; empty when failed.
-    metrics
-        Metrics of the run; None when failed.
+    record
+        The run's :class:`~iapf.sim.record.RunRecord`: who it is (from its
+        :class:`RunSpec`), how it ended (``status``, ``reason``, ``message``, or the
+        ``error`` of a failure), its metrics, wall time inside the worker, the worker's
+        ``host:pid`` and its further named values. The store adds where it keeps the
+        samples and when it recorded the run.
     npz
         The samples, encoded by :func:`iapf.batch.npz.encode_trajectory`; None when
         failed.
-    wall_time_s
-        Wall time of the run inside the worker [s].
-    worker
-        ``host:pid`` of the process that ran it.
-    extras
-        Further named per-run values the run reported (:attr:`RunResult.extras`),
-        sorted by name.
     """
 
-    run_hash: str
-    status: Status
-    error: str = ""
-    reason: str = ""
-    message: str = ""
-    metrics: Metrics | None = None
+    record: RunRecord
     npz: bytes | None = None
-    wall_time_s: float = 0.0
-    worker: str = ""
-    extras: tuple[tuple[str, float], ...] = ()
+
+
+def spec_record(
+    spec: RunSpec,
+    *,
+    reason: str = "",
+    message: str = "",
+    metrics: Metrics | None = None,
+    wall_time_s: float = 0.0,
+    **fields: Any,
+) -> RunRecord:
+    """The record of a run of ``spec``: its identity from the spec, the rest ``fields``."""
+    return RunRecord(
+        scenario=spec.scenario.name,
+        planner=spec.planner,
+        plant=spec.plant,
+        reason=reason,
+        message=message,
+        metrics=metrics,
+        wall_time_s=wall_time_s,
+        run_hash=spec.run_hash,
+        pair_key=spec.pair_key,
+        seed=spec.seed,
+        n_obstacles=len(spec.scenario.obstacles),
+        n_moving=sum(o.moving for o in spec.scenario.obstacles),
+        overrides=spec.overrides,
+        **fields,
+    )
 
 
 def worker_id() -> str:
@@ -86,9 +91,13 @@ def _inject(fault: Fault) -> None:
         ctypes.string_at(0)  # reads address 0: SIGSEGV
 
 
-def failed_outcome(spec: RunSpec, error: str, wall_time_s: float = 0.0) -> RunOutcome:
+def failed_outcome(
+    spec: RunSpec, error: str, wall_time_s: float = 0.0, worker: str = ""
+) -> RunOutcome:
     """A ``failed`` outcome for ``spec`` with ``error`` as its text."""
-    return RunOutcome(spec.run_hash, "failed", error=error, wall_time_s=wall_time_s)
+    return RunOutcome(
+        spec_record(spec, wall_time_s=wall_time_s, status="failed", error=error, worker=worker)
+    )
 
 
 def describe_exception(exc: BaseException) -> str:
@@ -96,37 +105,6 @@ def describe_exception(exc: BaseException) -> str:
     tail = "".join(traceback.format_tb(exc.__traceback__)[-3:]).rstrip()
     head = f"{type(exc).__name__}: {exc}"
     return f"{head}\n{tail[-1500:]}" if tail else head
-
-
-def outcome_record(
-    spec: RunSpec, outcome: RunOutcome, *, trajectory: str = "", finished_at: str = ""
-) -> RunRecord:
-    """The :class:`RunRecord` of ``outcome``, identified by ``spec``.
-
-    ``trajectory`` is where the store keeps the samples (relative to the store) and
-    ``finished_at`` the UTC time of recording.
-    """
-    return RunRecord(
-        scenario=spec.scenario.name,
-        planner=spec.planner,
-        plant=spec.plant,
-        reason=outcome.reason,
-        message=outcome.message,
-        metrics=outcome.metrics,
-        wall_time_s=outcome.wall_time_s,
-        status=outcome.status,
-        error=outcome.error,
-        run_hash=spec.run_hash,
-        pair_key=spec.pair_key,
-        seed=spec.seed,
-        n_obstacles=len(spec.scenario.obstacles),
-        n_moving=sum(o.moving for o in spec.scenario.obstacles),
-        overrides=spec.overrides,
-        worker=outcome.worker,
-        trajectory=trajectory,
-        finished_at=finished_at,
-        extras=outcome.extras,
-    )
 
 
 def execute(spec: RunSpec) -> RunOutcome:
@@ -149,24 +127,18 @@ def execute(spec: RunSpec) -> RunOutcome:
     except Exception as exc:
         _LOG.warning("run %s failed: %s", spec.label, exc)
         elapsed = time.perf_counter() - started
-        return RunOutcome(
-            spec.run_hash,
-            "failed",
-            error=describe_exception(exc),
-            wall_time_s=elapsed,
-            worker=who,
-        )
-    return RunOutcome(
-        spec.run_hash,
-        "done",
-        reason=str(result.reason),
+        return failed_outcome(spec, describe_exception(exc), elapsed, who)
+    npz = encode_trajectory(result.trajectory)
+    record = spec_record(
+        spec,
+        reason=result.reason.value,
         message=result.message,
         metrics=result.metrics,
-        npz=encode_trajectory(result.trajectory),
         wall_time_s=time.perf_counter() - started,
         worker=who,
         extras=tuple(sorted(result.extras.items())),
     )
+    return RunOutcome(record, npz)
 
 
 def execute_chunk(specs: tuple[RunSpec, ...]) -> list[RunOutcome]:

@@ -28,7 +28,6 @@ from iapf.batch.spec import RunSpec
 from iapf.batch.store import RunStore
 from iapf.batch.summary import IDEAL_PLANT, fill_deviations
 from iapf.batch.verdicts import TwinJudge
-from iapf.batch.worker import RunOutcome, outcome_record
 from iapf.core.errors import IapfError
 from iapf.core.hashing import safe_stem, sha256_json, slug
 from iapf.core.outfile import output_dir, write_output
@@ -208,9 +207,9 @@ def evaluate(
     label = {s.run_hash: next(x.label for x in scenes if x.scenario is s.scenario) for s in specs}
     hashes = [s.run_hash for s in specs]
 
-    def recorded(spec: RunSpec, outcome: RunOutcome) -> None:
+    def recorded(spec: RunSpec, record: RunRecord) -> None:
         if on_record is not None:
-            on_record(outcome_record(spec, outcome))
+            on_record(record)
 
     factory = make_factory(workers)
     try:

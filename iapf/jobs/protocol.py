@@ -32,6 +32,9 @@ from pydantic import BaseModel
 
 if typing.TYPE_CHECKING:
     from iapf.batch.executors import ExecutorFactory
+    from iapf.batch.runner import OnRecord
+    from iapf.batch.spec import RunSpec
+    from iapf.sim.record import RunRecord
 
 C = TypeVar("C", bound=BaseModel)
 R = TypeVar("R")
@@ -257,11 +260,11 @@ def sensing_option(group: str | None = None) -> Option:
     )
 
 
-def on_each_run(progress: Progress) -> Callable[[Any, Any], None]:
-    """The ``on_record(spec, outcome)`` of the batch runner that reports to ``progress``."""
+def on_each_run(progress: Progress) -> OnRecord:
+    """The ``on_record(spec, record)`` of the batch runner that reports to ``progress``."""
 
-    def on_record(spec: Any, outcome: Any) -> None:
-        progress.advance(failed=outcome.status == "failed")
+    def on_record(spec: RunSpec, record: RunRecord) -> None:
+        progress.advance(failed=not record.done)
 
     return on_record
 
