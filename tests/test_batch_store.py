@@ -47,6 +47,23 @@ def test_rerun_skips_done_runs(tmp_path: Path, specs: list[RunSpec]) -> None:
     assert sorted(ran) == sorted(s.run_hash for s in more[6:])
 
 
+def test_each_run_is_handed_on_as_the_record_stored(tmp_path: Path, specs: list[RunSpec]) -> None:
+    heard: dict[str, RunRecord] = {}
+    with RunStore(tmp_path) as store:
+        run_batch(
+            specs, store, SerialFactory(), on_record=lambda s, r: heard.setdefault(s.run_hash, r)
+        )
+        stored = {r.run_hash: r for r in store.records()}
+    assert set(heard) == set(stored) == {s.run_hash for s in specs}
+    for run_hash, record in heard.items():
+        again = stored[run_hash]
+        assert record.trajectory and record.trajectory == again.trajectory
+        assert record.finished_at and record.finished_at == again.finished_at
+        same = ("scenario", "planner", "plant", "reason", "message", "status", "worker", "seed")
+        assert [getattr(record, f) for f in same] == [getattr(again, f) for f in same]
+        assert record.metrics == again.metrics
+
+
 def test_rows_and_trajectories_are_stored(tmp_path: Path, specs: list[RunSpec]) -> None:
     _run(specs, tmp_path)
     with RunStore(tmp_path) as store:

@@ -2,7 +2,8 @@
 
 Each module of this package adds one subcommand through ``register(subparsers)`` and
 sets ``func(args) -> int`` on its parser; they are found automatically. Modules whose
-name starts with ``_`` are helpers, not subcommands.
+name starts with ``_`` are helpers, not subcommands. A job's subcommand is a
+:class:`iapf.cli._job.Command` (its ``register``), built from the job's declaration.
 """
 
 from __future__ import annotations
