@@ -57,8 +57,10 @@ def test_each_run_is_handed_on_as_the_record_stored(tmp_path: Path, specs: list[
     assert set(heard) == set(stored) == {s.run_hash for s in specs}
     for run_hash, record in heard.items():
         again = stored[run_hash]
-        assert record.trajectory and record.trajectory == again.trajectory
-        assert record.finished_at and record.finished_at == again.finished_at
+        assert record.trajectory
+        assert record.trajectory == again.trajectory
+        assert record.finished_at
+        assert record.finished_at == again.finished_at
         same = ("scenario", "planner", "plant", "reason", "message", "status", "worker", "seed")
         assert [getattr(record, f) for f in same] == [getattr(again, f) for f in same]
         assert record.metrics == again.metrics
