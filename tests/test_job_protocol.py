@@ -118,7 +118,7 @@ def _toy_job() -> Job[_Toy, None]:
         name="toy",
         help="a toy job",
         config=_Toy,
-        options=tuple(Option(f"--{f}", field=f) for f in fields),
+        options=lambda: tuple(Option(f"--{f}", field=f) for f in fields),
         run=lambda config, launch, progress: None,
     )
 

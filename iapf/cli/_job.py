@@ -86,7 +86,7 @@ def option_arguments(job: Job[Any, Any], option: Option) -> tuple[list[str], dic
 def add_options(parser: argparse.ArgumentParser, job: Job[Any, Any]) -> None:
     """Add every option of ``job`` to ``parser``, each in its argument group."""
     groups: dict[str, Any] = {}
-    for option in job.options:
+    for option in job.options():
         target: Any = parser
         if option.group is not None:
             if option.group not in groups:

@@ -229,7 +229,7 @@ JOB: Job[BarnConfig, BarnOutput] = Job(
     name="barn",
     help="BARN benchmark: its worlds, the challenge's task and score, every plant",
     config=BarnConfig,
-    options=(
+    options=lambda: (
         Option(
             "folder",
             field="folder",

@@ -185,7 +185,7 @@ JOB: Job[BatchConfig, BatchOutput] = Job(
     name="batch",
     help="run many scenarios x planners x parameters x plants into a resumable store",
     config=BatchConfig,
-    options=(
+    options=lambda: (
         Option(
             "--scenarios",
             field="scenario_dirs",

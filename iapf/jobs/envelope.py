@@ -376,7 +376,7 @@ JOB: Job[EnvelopeConfig, EnvelopeOutput] = Job(
     name="envelope",
     help="sweep friction, torque, payload, acceleration and latency; judge agreement",
     config=EnvelopeConfig,
-    options=(
+    options=lambda: (
         Option("--out", type=Path, required=True, help="output folder (resumable)"),
         Option(
             "--envs",

@@ -313,7 +313,7 @@ JOB: Job[EvaluateConfig, Evaluation] = Job(
     name="evaluate",
     help="run the bundled scenarios with every planner on every plant (ideal, Bullet, MuJoCo)",
     config=EvaluateConfig,
-    options=(
+    options=lambda: (
         Option("--out", type=Path, default=Path("results"), help="output folder"),
         Option("--planners", field="planners", type=names_of(planner_names()), help=None),
         Option("--plants", field="plants", type=names_of(plant_names()), help=None),

@@ -6,9 +6,10 @@ this package and listed in :mod:`iapf.jobs.catalog`:
 
 - ``config``: the validated configuration (:mod:`iapf.jobs.config`), what decides
   the results and what the manifest records;
-- ``options``: the command-line options (:class:`Option`); an option that names a
-  config field takes that field's default, help and type unless it states its own,
-  so the command line and the configuration cannot drift apart;
+- ``options()``: the command-line options (:class:`Option`), made when the command
+  line is (so a planner installed since is offered); an option that names a config
+  field takes that field's default, help and type unless it states its own, so the
+  command line and the configuration cannot drift apart;
 - ``run(config, launch, progress)``: runs the job into ``launch.out`` (how to run it,
   which never changes a result: :class:`Launch`) and reports each finished run to
   ``progress`` (:class:`Progress`); it returns the job's result, whose files (the
@@ -147,7 +148,7 @@ class Job(Generic[C, R]):
     name: str
     help: str
     config: type[C]
-    options: tuple[Option, ...]
+    options: Callable[[], tuple[Option, ...]]
     run: Callable[[C, Launch, Progress], R]
     description: str | None = None
     resumable: bool = True
@@ -159,7 +160,7 @@ class Job(Generic[C, R]):
         """The configuration data ``values`` (each option's parsed value by its
         :attr:`Option.dest`) describe: the fields the options set."""
         data: dict[str, Any] = {}
-        for option in self.options:
+        for option in self.options():
             if option.field is None or values.get(option.dest) is None:
                 continue
             value = values[option.dest]

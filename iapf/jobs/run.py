@@ -90,7 +90,7 @@ JOB: Job[RunConfig, RunOutput] = Job(
     name="run",
     help="run one scenario with one planner on one plant",
     config=RunConfig,
-    options=(
+    options=lambda: (
         Option(
             "scenario",
             field="scenario",

@@ -174,7 +174,7 @@ JOB: Job[StudyJobConfig, StudyOutput] = Job(
     name="study",
     help="robustness study: every planner on random solvable scenes, on each plant",
     config=StudyJobConfig,
-    options=(
+    options=lambda: (
         Option("--out", type=Path, required=True, help="output folder (and run store)"),
         Option("--seed", field="seed", help="scene seed (default 2000)"),
         Option(
