@@ -9,11 +9,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from iapf.batch import Fault, RunOutcome, RunSpec, RunStore, SerialFactory, StoreError, run_batch
+from iapf.batch import Fault, RunSpec, RunStore, SerialFactory, StoreError, run_batch
 from iapf.batch.export import export_batch
 from iapf.batch.npz import KEYS
 from iapf.batch.store import SCHEMA_VERSION
 from iapf.bench.batch import kinematic_batch
+from iapf.sim.record import RunRecord
 
 
 @pytest.fixture(scope="module")
@@ -24,7 +25,7 @@ def specs() -> list[RunSpec]:
 def _run(specs: list[RunSpec], root: Path, retry_failed: bool = False) -> tuple[int, list[str]]:
     ran: list[str] = []
 
-    def note(spec: RunSpec, outcome: RunOutcome) -> None:
+    def note(spec: RunSpec, record: RunRecord) -> None:
         ran.append(spec.run_hash)
 
     with RunStore(root) as store:
@@ -44,6 +45,25 @@ def test_rerun_skips_done_runs(tmp_path: Path, specs: list[RunSpec]) -> None:
     skipped, ran = _run(more, tmp_path)
     assert skipped == 6
     assert sorted(ran) == sorted(s.run_hash for s in more[6:])
+
+
+def test_each_run_is_handed_on_as_the_record_stored(tmp_path: Path, specs: list[RunSpec]) -> None:
+    heard: dict[str, RunRecord] = {}
+    with RunStore(tmp_path) as store:
+        run_batch(
+            specs, store, SerialFactory(), on_record=lambda s, r: heard.setdefault(s.run_hash, r)
+        )
+        stored = {r.run_hash: r for r in store.records()}
+    assert set(heard) == set(stored) == {s.run_hash for s in specs}
+    for run_hash, record in heard.items():
+        again = stored[run_hash]
+        assert record.trajectory
+        assert record.trajectory == again.trajectory
+        assert record.finished_at
+        assert record.finished_at == again.finished_at
+        same = ("scenario", "planner", "plant", "reason", "message", "status", "worker", "seed")
+        assert [getattr(record, f) for f in same] == [getattr(again, f) for f in same]
+        assert record.metrics == again.metrics
 
 
 def test_rows_and_trajectories_are_stored(tmp_path: Path, specs: list[RunSpec]) -> None:
