@@ -108,8 +108,9 @@ class BulletLaser:
         ends = np.empty((dirs.shape[0], 3))
         ends[:, :2] = start[:2] + length[:, None] * dirs
         ends[:, 2] = lidar.height
-        starts = [start.tolist()] * len(ends)  # one list, read for every ray
-        results = p.rayTestBatch(starts, ends.tolist(), physicsClientId=self.client)
+        # Arrays, not lists: PyBullet reads an array's rows faster than a list's.
+        starts = np.broadcast_to(start, ends.shape)
+        results = p.rayTestBatch(starts, ends, physicsClientId=self.client)
         return lidar.finish(_distances(results, length), stamp, origin)
 
     def close(self) -> None:

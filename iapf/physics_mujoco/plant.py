@@ -231,24 +231,28 @@ class MujocoPlant(FaultSafeStep, Closing):
         targets = (wheels.left, wheels.right)
         qvel, ctrl, step = data.qvel, data.ctrl, mujoco.mj_step
         dl, dr = self._wheel_dofs
-        h, log, per_tick, done = dt / count, self.torque_log, self._per_tick, self._steps
+        h, log, per_tick, moving = dt / count, self.torque_log, self._per_tick, self._moving
+        update, resist = drives.update, rolling.wheel_torques
+        phase = self._steps % per_tick  # steps since the last driver tick
         k = 0
         while k < count:
-            if (done + k) % per_tick == 0:  # a driver tick; MuJoCo keeps ctrl until changed
+            if phase == 0:  # a driver tick; MuJoCo keeps ctrl until changed
                 speeds = (float(qvel[dl]), float(qvel[dr]))
-                forces = rolling.wheel_torques(drives.update(targets, speeds), speeds)
-                ctrl[0], ctrl[1] = forces[0], forces[1]
+                ctrl[0], ctrl[1] = resist(update(targets, speeds), speeds)
                 if caster >= 0:
                     self._push_caster(model, data, caster, rolling)
             # Steps up to the next driver tick share one torque.
-            run = min(per_tick - (done + k) % per_tick, count - k)
-            if self._moving:
+            run = per_tick - phase
+            if run > count - k:
+                run = count - k
+            if moving:
                 run = 1  # obstacles are placed before every step
                 self._place_obstacles(last.t + (k + 1) * h, data)
             step(model, data, run)
             if log is not None:
                 log.extend([(float(ctrl[0]), float(ctrl[1]))] * run)
             k += run
+            phase = (phase + run) % per_tick
         self._steps += count
         state = self._sample(t_next, last)
         if self._sensor is None:

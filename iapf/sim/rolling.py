@@ -117,11 +117,6 @@ def launch_acceleration(spec: RobotSpec, gravity: float, torque: float) -> float
     return (drive - rolling_resistance_force(spec, gravity)) / equivalent_mass(spec)
 
 
-def _ramp(speed: float, creep: float) -> float:
-    """``sign(speed)``, made linear within ``creep`` of zero."""
-    return max(-1.0, min(1.0, speed / creep))
-
-
 class RollingResistance:
     """The resisting wheel torques and caster force of one robot, each driver tick.
 
@@ -149,10 +144,12 @@ class RollingResistance:
     def wheel_torques(self, motor: list[float], speed: tuple[float, float]) -> list[float]:
         """The motor torques [N·m] plus each side's rolling resistance at ``speed`` [rad/s]."""
         per_side, creep = self.per_side, self.wheel_creep
-        return [
-            motor[0] - per_side * _ramp(speed[0], creep),
-            motor[1] - per_side * _ramp(speed[1], creep),
-        ]
+        # sign(speed), linear within the creep speed of zero; written out, as this runs
+        # at the driver rate.
+        left, right = speed[0] / creep, speed[1] / creep
+        left = -1.0 if left < -1.0 else (1.0 if left > 1.0 else left)
+        right = -1.0 if right < -1.0 else (1.0 if right > 1.0 else right)
+        return [motor[0] - per_side * left, motor[1] - per_side * right]
 
     def caster(self, vx: float, vy: float) -> tuple[float, float]:
         """Force [N] on the rear caster's contact moving at (vx, vy) [m/s], any frame."""
