@@ -233,3 +233,25 @@ def test_the_box_gaps_are_kept_for_one_pose_only() -> None:
     assert shield.box_gaps(Pose(0.0, 0.0, 0.5 * math.pi, 0.0, 0.0, 0.1), moved)[0] == (
         pytest.approx(0.5 - 0.215 - 0.1)
     )
+
+
+def test_keep_direction_turns_forward_where_the_nearest_escape_backs_off() -> None:
+    # At rest, an obstacle ahead on the left; the wanted turn to the left runs into it.
+    pose = Pose(0.0, 0.0, 0.0)
+    view = _view((0.31, 0.58, 0.39, 0.0, 0.0))
+    wanted = Command(0.3, 0.9)
+    assert _worst(pose, wanted, view) < 0.0
+    nearest = Shield(MOTION).filter(pose, wanted, view)
+    onward = Shield(MOTION, ShieldParams(keep_direction=True)).filter(pose, wanted, view)
+    assert nearest.v < 0.0  # the nearest safe command backs off ...
+    assert onward.v > 0.0  # ... the one that keeps going forward turns away instead
+    assert _worst(pose, onward, view) >= ShieldParams().margin
+
+
+def test_keep_direction_still_backs_off_when_nothing_forward_is_safe() -> None:
+    pose = Pose(0.0, 0.0, 0.0)
+    view = _view((0.45, 0.0, 0.25, 0.0, 0.0))  # touching the footprint, dead ahead
+    wanted = Command(0.3, 0.0)
+    sent = Shield(MOTION, ShieldParams(keep_direction=True)).filter(pose, wanted, view)
+    assert sent.v < 0.0
+    assert _worst(pose, sent, view) >= 0.0

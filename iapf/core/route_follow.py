@@ -26,7 +26,10 @@ The followers:
     ``repulsion · (influence/d - 1)``, capped at ``push_cap``. The force goes through
     the polar law (Eq. 11-14, the scenario's speed law, ``ρ`` measured to the real
     goal), then the speed caps, then the collision shield (:mod:`iapf.core.shield`),
-    which rolls out the footprint itself (the box, at each heading).
+    which rolls out the footprint itself (the box, at each heading) and, when it
+    overrides the command, keeps its direction of travel if it can
+    (``keep_direction``): the moving goal lies ahead on the route, so a robot sent
+    backwards would only be led forward into the same override again.
 ``route-dwa``
     The dynamic window approach (:mod:`iapf.core.dwa`, the footprint checked at each
     arc pose) with the moving goal as its heading target, the real goal's distance
@@ -294,7 +297,8 @@ def make_iapf(context: PlannerContext[FollowParams]) -> RouteIapfPlanner:
     field with a lookahead point of the route as its moving goal, and a collision shield."""
     params = context.params
     tracker = _tracker(context, RouteParams())
-    shield = Shield(_motion(context), ShieldParams(horizon=params.shield_horizon))
+    shield_params = ShieldParams(horizon=params.shield_horizon, keep_direction=True)
+    shield = Shield(_motion(context), shield_params)
     return RouteIapfPlanner(tracker, _follow_controller(context), shield)
 
 

@@ -15,7 +15,12 @@ against the obstacles' predicted motion before it is sent:
 3. the wanted command is sent if it is safe; otherwise the nearest safe one of a grid
    over the velocity limits (reversing included: backing away is the only escape
    from an obstacle that comes head-on while the robot turns); if none is safe, the
-   one whose clearance stays largest.
+   one whose clearance stays largest. With ``keep_direction`` the nearest safe one is
+   taken among those that travel the way the wanted one does (forward or back) when
+   any of them is safe: a follower whose wanted command cuts a corner too close, and
+   is sent backwards instead, asks again for the same corner once it has backed off,
+   and is sent back again; turning on the spot or creeping forward round the corner
+   lets it through.
 
 This is the admissible-velocity test of the dynamic window approach (Fox et al. 1997)
 used as a filter rather than as a planner: the field keeps choosing the route, and
@@ -49,6 +54,9 @@ class ShieldParams:
     samples_v: int = param(9, "1", "Linear speeds of the fallback grid", ge=2)
     samples_omega: int = param(9, "1", "Turn rates of the fallback grid", ge=2)
     reverse_speed: float = param(0.2, "m/s", "Fastest reverse the fallback grid offers", ge=0)
+    keep_direction: bool = param(
+        False, "1", "Fall back on a command travelling the wanted way when one is safe"
+    )
 
 
 @pdataclass(frozen=True, config=STRICT)
@@ -232,6 +240,10 @@ class Shield:
         if not safe.any():
             k = int(np.argmax(worst))
             return Command(float(v[k]), float(w[k]))
+        if p.keep_direction:
+            onward = safe & (v * wanted.v > 0.0)
+            if onward.any():
+                safe = onward
         away = np.hypot((v - wanted.v) / m.v_max, (w - wanted.omega) / m.omega_max)
         k = int(np.argmin(np.where(safe, away, np.inf)))
         return Command(float(v[k]), float(w[k]))
