@@ -41,12 +41,11 @@ from iapf.jobs.protocol import (
     Launch,
     Option,
     Progress,
-    executor_of,
     field_default,
     force_option,
     names_of,
-    on_each_run,
     quiet_option,
+    run_on_executor,
 )
 from iapf.provenance.outdir import check_out, prepare_out
 from iapf.sim.loop import RunResult, Trajectory
@@ -207,18 +206,7 @@ def _animations(
 
 
 def _run(config: BarnConfig, launch: Launch, progress: Progress) -> BarnOutput:
-    factory = executor_of(launch)
-    try:
-        return barn(
-            config,
-            launch.folder(),
-            factory,
-            force=launch.force,
-            on_record=on_each_run(progress),
-            on_start=progress.start,
-        )
-    finally:
-        factory.close()
+    return run_on_executor(barn, config, launch, progress)
 
 
 _ROBOT = field_default(BarnConfig, "robot")

@@ -35,10 +35,9 @@ from iapf.jobs.protocol import (
     Launch,
     Option,
     Progress,
-    executor_of,
     force_option,
-    on_each_run,
     quiet_option,
+    run_on_executor,
     sensing_option,
 )
 from iapf.provenance.outdir import check_out, prepare_out
@@ -128,19 +127,7 @@ def batch(
 
 def _run(config: BatchConfig, launch: Launch, progress: Progress) -> BatchOutput:
     batch_plan(config)  # refuse a bad plan before connecting to anything
-    factory = executor_of(launch)
-    try:
-        return batch(
-            config,
-            launch.folder(),
-            factory,
-            force=launch.force,
-            retry_failed=launch.retry_failed,
-            on_record=on_each_run(progress),
-            on_start=progress.start,
-        )
-    finally:
-        factory.close()
+    return run_on_executor(batch, config, launch, progress, retry_failed=launch.retry_failed)
 
 
 def _names(text: str) -> tuple[str, ...]:

@@ -62,10 +62,9 @@ from iapf.jobs.protocol import (
     Launch,
     Option,
     Progress,
-    executor_of,
     force_option,
-    on_each_run,
     quiet_option,
+    run_on_executor,
 )
 from iapf.provenance.outdir import check_out, prepare_out
 
@@ -349,18 +348,7 @@ def run_envelope(
 
 
 def _run(config: EnvelopeConfig, launch: Launch, progress: Progress) -> EnvelopeOutput:
-    factory = executor_of(launch)
-    try:
-        return envelope(
-            config,
-            launch.folder(),
-            factory,
-            force=launch.force,
-            on_record=on_each_run(progress),
-            on_start=progress.start,
-        )
-    finally:
-        factory.close()
+    return run_on_executor(envelope, config, launch, progress)
 
 
 def _names(text: str) -> list[str]:

@@ -277,3 +277,24 @@ def executor_of(launch: Launch) -> ExecutorFactory:
     return make_factory(
         launch.workers, launch.scheduler, launch.scheduler_timeout, launch.run_timeout
     )
+
+
+def run_on_executor(
+    job: Callable[..., R], config: BaseModel, launch: Launch, progress: Progress, **options: Any
+) -> R:
+    """``job(config, folder, factory, force=..., on_record=..., on_start=..., **options)``
+    on the executor ``launch`` asks for (:func:`executor_of`), reporting each finished run
+    to ``progress``; the executor is closed however the job ends."""
+    factory = executor_of(launch)
+    try:
+        return job(
+            config,
+            launch.folder(),
+            factory,
+            force=launch.force,
+            on_record=on_each_run(progress),
+            on_start=progress.start,
+            **options,
+        )
+    finally:
+        factory.close()

@@ -38,11 +38,10 @@ from iapf.jobs.protocol import (
     Launch,
     Option,
     Progress,
-    executor_of,
     force_option,
     names_of,
-    on_each_run,
     quiet_option,
+    run_on_executor,
     sensing_option,
 )
 from iapf.provenance.outdir import check_out, prepare_out
@@ -156,18 +155,7 @@ def study(
 
 
 def _run(config: StudyJobConfig, launch: Launch, progress: Progress) -> StudyOutput:
-    factory = executor_of(launch)
-    try:
-        return study(
-            config,
-            launch.folder(),
-            factory,
-            force=launch.force,
-            on_record=on_each_run(progress),
-            on_start=progress.start,
-        )
-    finally:
-        factory.close()
+    return run_on_executor(study, config, launch, progress)
 
 
 JOB: Job[StudyJobConfig, StudyOutput] = Job(
