@@ -1,6 +1,6 @@
 # A lone obstacle crossing the robot's path slowly (0.3 m/s, +y), its centre reaching
 # the start-goal line at x = 5 after 10 s, as the robot (0.5 m/s) does. iapf-robust
-# used to run ahead of it along +y and end `stuck` (issue 20, item 17; docs/planners.md).
+# used to run ahead of it along +y and end `stuck` (docs/planners.md).
 name: crossing
 problem: Dynamic SAROG
 description: "A lone obstacle crossing the path at 0.3 m/s, arriving as the robot does."

@@ -1,4 +1,4 @@
-"""A lone obstacle crossing the robot's path, through the real command line (issue 20, item 17).
+"""A lone obstacle crossing the robot's path, through the real command line.
 
 The robot drives from (0, 5) to (10, 5) at up to 0.5 m/s; one obstacle of radius 0.5 m
 crosses the start-goal line at x = 5, upward or downward, at 0.1-0.5 m/s, its centre on

@@ -1,4 +1,4 @@
-"""A link planted at any output name never carries a write outside ``--out`` (issue 20, item 1).
+"""A link planted at any output name never carries a write outside ``--out``.
 
 Each case runs a job once through the real command line, plants a link at one of its
 output names (a file elsewhere, or a folder elsewhere for ``trajectories/`` and

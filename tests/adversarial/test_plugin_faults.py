@@ -1,4 +1,4 @@
-"""Plug-ins that exit, raise or lie are contained as recorded runs (issue 20, items 7 and 10).
+"""Plug-ins that exit, raise or lie are contained as recorded runs.
 
 Each plug-in is an installed distribution on ``PYTHONPATH`` (a ``*.dist-info`` folder
 with its entry points), run through ``iapf run`` in a fresh process.

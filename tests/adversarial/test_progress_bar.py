@@ -1,4 +1,4 @@
-"""What the progress bar says (issue 20, item 14): a resumed job's wording and a steady ETA.
+"""What the progress bar says: a resumed job's wording and a steady ETA.
 
 The wording is read off a real terminal: the command runs with its stderr on a
 pseudo-terminal, as a user's shell gives it. The ETA is checked on the bar itself with

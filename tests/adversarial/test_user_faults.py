@@ -1,4 +1,4 @@
-"""What a user or an attacker hits, through the real command line (issue 20).
+"""What a user or an attacker hits, through the real command line.
 
 Each test runs ``python -m iapf`` in a fresh process, as a user would, and checks
 the exit status and what is printed; each failed before its fix.
