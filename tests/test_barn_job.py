@@ -17,7 +17,7 @@ from iapf.analysis.barn_score import barn_score
 from iapf.batch import SerialFactory
 from iapf.batch.barn import (
     BarnRun,
-    judge_rows,
+    judge_records,
     load_barn_worlds,
     parse_worlds,
     select_worlds,
@@ -29,6 +29,8 @@ from iapf.cli import main
 from iapf.jobs.barn import barn
 from iapf.jobs.config import BarnConfig, JobConfigError, make_config
 from iapf.jobs.reproduce import default_out
+from iapf.sim.metrics import Metrics
+from iapf.sim.record import RunRecord
 from iapf.world.barn import barn_scenario
 from iapf.world.scenario import load_scenario
 
@@ -117,34 +119,42 @@ def test_worst_worlds_put_failures_first() -> None:
     assert worst_worlds(runs, "dwa", 2) == [2, 3]
 
 
-def _row(plant: str, reason: str, frechet: float, **kw: object) -> dict[str, object]:
-    row: dict[str, object] = {
-        "status": "done",
-        "scenario": "BARN-2",
-        "planner": "dwa",
-        "plant": plant,
-        "reason": reason,
-        "e_rg_m": 0.9,
-        "collided": reason == "collision",
-        "time_to_goal_s": 12.0 if reason == "reached" else math.nan,
-        "sim_time_s": 12.0,
-        "frechet_to_ideal_m": frechet,
-        "pair_key": "p",
-        "run_hash": f"{plant}-{reason}",
-    }
-    return row | kw
+def _row(plant: str, reason: str, frechet: float) -> RunRecord:
+    metrics = Metrics(
+        d_trav_m=10.0,
+        e_rg_m=0.9,
+        d_min_m=1.0,
+        clearance_min_m=0.5,
+        reached=reason == "reached",
+        collided=reason == "collision",
+        time_to_goal_s=12.0 if reason == "reached" else math.nan,
+        steps=1200,
+        sim_time_s=12.0,
+    )
+    return RunRecord(
+        scenario="BARN-2",
+        planner="dwa",
+        plant=plant,
+        reason=reason,
+        message="",
+        metrics=metrics,
+        wall_time_s=1.0,
+        frechet_to_ideal_m=frechet,
+        pair_key="p",
+        run_hash=f"{plant}-{reason}",
+    )
 
 
 def test_physics_run_carries_its_verdict_and_can_fail() -> None:
     (world,) = load_barn_worlds(DATA, [2], "diffbot")
     ideal = _row("kinematic", "reached", math.nan)
 
-    def judged(row: dict[str, object]) -> list[BarnRun]:
+    def judged(run: RunRecord) -> list[BarnRun]:
         a = Judged("kinematic", "reached", 12.0)
-        b = Judged(str(row["plant"]), str(row["reason"]), float(row["time_to_goal_s"]))  # type: ignore[arg-type]
-        frechet = float(row["frechet_to_ideal_m"])  # type: ignore[arg-type]
+        b = Judged(run.plant, run.reason, run.number("time_to_goal_s"))
+        frechet = run.frechet_to_ideal_m
         verdict = judge(a, b, deviation=(frechet, frechet))
-        return judge_rows([ideal, row], [world], {str(row["run_hash"]): verdict})
+        return judge_records([ideal, run], [world], {run.run_hash: verdict})
 
     same = judged(_row("bullet", "reached", 0.05))
     assert [(r.plant, r.agrees) for r in same] == [("bullet", True), ("kinematic", None)]

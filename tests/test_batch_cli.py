@@ -104,7 +104,7 @@ def test_bad_input_exits_2_and_keeps_the_store(
     assert "Traceback" not in err
     with RunStore(out) as store:
         assert store.count() == 2
-        assert {r["status"] for r in store.rows()} == {"done"}
+        assert {r.status for r in store.records()} == {"done"}
 
 
 def test_sensing_truth_and_lidar_run_side_by_side(

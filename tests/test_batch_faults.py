@@ -20,21 +20,21 @@ def test_raise_segfault_and_abort_are_recorded_and_the_batch_goes_on(tmp_path: P
     batch += [faults[Fault.ABORT], *good[6:]]
     with RunStore(tmp_path) as store:
         report = run_batch(batch, store, ProcessPoolFactory(2))
-        rows = {r["run_hash"]: r for r in store.rows()}
-    assert report.total == len(batch) == len(rows)
+        records = {r.run_hash: r for r in store.records()}
+    assert report.total == len(batch) == len(records)
     assert report.done == len(good)
     assert report.failed == 3
     assert set(report.died) == {faults[Fault.SEGFAULT].run_hash, faults[Fault.ABORT].run_hash}
     assert report.pool_restarts >= 2
     for spec in good:
-        assert rows[spec.run_hash]["status"] == "done"
+        assert records[spec.run_hash].status == "done"
     for fault in (Fault.SEGFAULT, Fault.ABORT):
-        row = rows[faults[fault].run_hash]
-        assert row["status"] == "failed"
-        assert row["error"].startswith(DIED)
-    raised = rows[faults[Fault.RAISE].run_hash]
-    assert raised["status"] == "failed"
-    assert raised["error"].startswith("RuntimeError: injected fault")
+        died = records[faults[fault].run_hash]
+        assert died.status == "failed"
+        assert died.error.startswith(DIED)
+    raised = records[faults[Fault.RAISE].run_hash]
+    assert raised.status == "failed"
+    assert raised.error.startswith("RuntimeError: injected fault")
 
 
 @pytest.mark.slow
@@ -43,8 +43,8 @@ def test_a_lone_segfault_is_blamed_directly(tmp_path: Path) -> None:
     crash = RunSpec(scene, "tapf", "kinematic", fault=Fault.SEGFAULT)
     with RunStore(tmp_path) as store:
         report = run_batch([crash], store, ProcessPoolFactory(1))
-        (row,) = store.rows()
+        (record,) = store.records()
     assert report.died == (crash.run_hash,)
     assert report.pool_restarts == 1
-    assert row["status"] == "failed"
-    assert DIED in row["error"]
+    assert record.status == "failed"
+    assert DIED in record.error

@@ -52,12 +52,12 @@ def _timed_batch(factory: ExecutorFactory, batch: list[RunSpec], root: Path) -> 
         started = time.monotonic()
         report = run_batch(batch, store, factory)
         elapsed = time.monotonic() - started
-        rows = {r["run_hash"]: r for r in store.rows()}
+        records = {r.run_hash: r for r in store.records()}
     long = batch[0]
     assert report.timed_out == (long.run_hash,)
-    assert rows[long.run_hash]["status"] == "failed"
-    assert rows[long.run_hash]["error"].startswith(TIMED_OUT)
-    assert all(rows[s.run_hash]["status"] == "done" for s in batch[1:])
+    assert records[long.run_hash].status == "failed"
+    assert records[long.run_hash].error.startswith(TIMED_OUT)
+    assert all(records[s.run_hash].status == "done" for s in batch[1:])
     assert elapsed < 30  # not the full run
 
 
@@ -97,12 +97,12 @@ def test_killing_an_idle_worker_fails_no_run(tmp_path: Path, quick: list[RunSpec
         report = run_batch(
             [long, quick[0]], store, ProcessPoolFactory(2), on_record=kill_idle_worker
         )
-        rows = store.rows()
+        records = store.records()
     assert killed
-    (long_row,) = [r for r in rows if r["run_hash"] == long.run_hash]
-    assert not long_row["worker"].endswith(f":{killed[0]}")  # it ran beside the killed one
+    (long_record,) = [r for r in records if r.run_hash == long.run_hash]
+    assert not long_record.worker.endswith(f":{killed[0]}")  # it ran beside the killed one
     assert report.died == ()
-    assert [r["status"] for r in rows] == ["done", "done"]
+    assert [r.status for r in records] == ["done", "done"]
     assert report.pool_restarts == 1  # the killed worker was replaced
 
 

@@ -40,9 +40,9 @@ def _results(factory: ExecutorFactory, specs: list[RunSpec], root: Path) -> dict
     with RunStore(root) as store:
         report = run_batch(specs, store, factory)
         assert report.done == len(specs)
-        rows = store.rows()
-        files = {r["run_hash"]: store.trajectory_path(r["run_hash"]).read_bytes() for r in rows}
-    return {r["run_hash"]: ({k: r[k] for k in COMPARED}, files[r["run_hash"]]) for r in rows}
+        records = store.records()
+        files = {r.run_hash: store.trajectory_path(r.run_hash).read_bytes() for r in records}
+    return {r.run_hash: ({k: r.value(k) for k in COMPARED}, files[r.run_hash]) for r in records}
 
 
 def _same(a: dict[str, Any], b: dict[str, Any]) -> None:
@@ -123,13 +123,13 @@ def test_bullet_runs_pair_with_their_ideal_twins(tmp_path: Path) -> None:
     bullet = RunSpec(kin.scenario, kin.planner, "bullet", kin.seed)
     with RunStore(tmp_path) as store:
         report = run_batch([kin, bullet], store, ProcessPoolFactory(2))
-        assert report.done == 2, store.rows()
+        assert report.done == 2, store.records()
         out = export_batch(store, [kin, bullet], tmp_path, SerialExecutor(), figures=False)
-        rows = {r["plant"]: r for r in store.rows()}
+        records = {r.plant: r for r in store.records()}
     assert out.deviations == 1
-    assert math.isfinite(rows["bullet"]["frechet_to_ideal_m"])
-    assert rows["bullet"]["frechet_to_ideal_m"] >= 0.0
-    assert math.isnan(rows["kinematic"]["frechet_to_ideal_m"])
+    assert math.isfinite(records["bullet"].frechet_to_ideal_m)
+    assert records["bullet"].frechet_to_ideal_m >= 0.0
+    assert math.isnan(records["kinematic"].frechet_to_ideal_m)
     (bul,) = (s for s in out.summaries if s.plant == "bullet")
     assert bul.deviation_pairs == 1
 

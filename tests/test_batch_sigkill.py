@@ -105,11 +105,11 @@ def test_sigkill_midway_then_restart_gives_every_run_exactly_once(tmp_path: Path
     assert again.returncode == 0, err.decode()
 
     with RunStore(out) as store:
-        rows = store.rows()
-        hashes = [r["run_hash"] for r in rows]
+        records = store.records()
+        hashes = [r.run_hash for r in records]
         assert len(hashes) == len(set(hashes)) == len(expected)
         assert set(hashes) == expected
-        assert {r["status"] for r in rows} == {"done"}
+        assert {r.status for r in records} == {"done"}
         files = {p.name for p in (out / "trajectories").glob("*/*.npz")}
         assert files == {f"{h}.npz" for h in hashes}
         assert not list((out / "trajectories").glob("*/*.tmp"))

@@ -135,5 +135,5 @@ def test_with_sensing_runs_each_run_under_each_sensing(en3: Scenario) -> None:
     both = with_sensing(specs, ("truth", "lidar"))
     assert [s.scenario.sensing for s in both] == ["truth", "truth", "lidar", "lidar"]
     assert len({s.run_hash for s in both}) == 4  # a lidar run is another computation
-    rows = [{"spec": s.canonical} for s in both]
-    assert [sensing_of(r) for r in rows] == ["truth", "truth", "lidar", "lidar"]
+    assert [sensing_of(s.canonical) for s in both] == ["truth", "truth", "lidar", "lidar"]
+    assert sensing_of("") == "truth"

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hashlib
+import math
 import sqlite3
 from pathlib import Path
 
@@ -11,10 +12,13 @@ import pytest
 
 from iapf.batch import Fault, RunSpec, RunStore, SerialFactory, StoreError, run_batch
 from iapf.batch.export import export_batch
-from iapf.batch.npz import KEYS
+from iapf.batch.npz import KEYS, encode_trajectory
 from iapf.batch.store import SCHEMA_VERSION
+from iapf.batch.worker import RunOutcome, spec_record
 from iapf.bench.batch import kinematic_batch
-from iapf.sim.record import RunRecord
+from iapf.sim.loop import Trajectory
+from iapf.sim.metrics import Metrics
+from iapf.sim.record import RunRecord, batch_columns
 
 
 @pytest.fixture(scope="module")
@@ -66,17 +70,18 @@ def test_each_run_is_handed_on_as_the_record_stored(tmp_path: Path, specs: list[
         assert record.metrics == again.metrics
 
 
-def test_rows_and_trajectories_are_stored(tmp_path: Path, specs: list[RunSpec]) -> None:
+def test_records_and_trajectories_are_stored(tmp_path: Path, specs: list[RunSpec]) -> None:
     _run(specs, tmp_path)
     with RunStore(tmp_path) as store:
-        rows = store.rows()
-        assert len(rows) == len(specs)
-        assert {r["status"] for r in rows} == {"done"}
-        for row in rows:
-            traj = store.load_trajectory(row["run_hash"])
+        records = store.records()
+        assert len(records) == len(specs)
+        assert {r.status for r in records} == {"done"}
+        for record in records:
+            assert record.metrics is not None
+            traj = store.load_trajectory(record.run_hash)
             assert set(traj) == set(KEYS)
-            assert traj["t"].shape == (row["steps"] + 1,)
-            assert traj["t"][-1] == pytest.approx(row["sim_time_s"])
+            assert traj["t"].shape == (record.metrics.steps + 1,)
+            assert traj["t"][-1] == pytest.approx(record.metrics.sim_time_s)
         assert store.count() == len(specs)
     db = sqlite3.connect(tmp_path / "runs.sqlite")
     assert db.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
@@ -106,10 +111,13 @@ def test_failed_runs_are_kept_and_retried_on_request(tmp_path: Path, specs: list
     batch = [*specs[:2], bad]
     _run(batch, tmp_path)
     with RunStore(tmp_path) as store:
-        row = next(r for r in store.rows() if r["run_hash"] == bad.run_hash)
-    assert row["status"] == "failed"
-    assert row["error"].startswith("RuntimeError: injected fault")
-    assert "_inject" in row["error"]  # the traceback's innermost frames
+        (failed,) = store.records([bad.run_hash])
+    assert failed.status == "failed"
+    assert failed.error.startswith("RuntimeError: injected fault")
+    assert "_inject" in failed.error  # the traceback's innermost frames
+    assert failed.metrics is None
+    assert not failed.reached  # a failed run did not arrive
+    assert not failed.collided
     skipped, ran = _run(batch, tmp_path)
     assert ran == []
     assert skipped == 3
@@ -151,10 +159,10 @@ def test_chunked_tasks_record_each_run_on_its_own(tmp_path: Path, specs: list[Ru
     batch = [*specs[:2], bad, *specs[2:]]
     with RunStore(tmp_path) as store:
         report = run_batch(batch, store, _ChunkedSerial())
-        rows = {r["run_hash"]: r for r in store.rows()}
+        records = {r.run_hash: r for r in store.records()}
     assert (report.done, report.failed) == (len(specs), 1)
-    assert rows[bad.run_hash]["status"] == "failed"
-    assert all(rows[s.run_hash]["status"] == "done" for s in specs)
+    assert records[bad.run_hash].status == "failed"
+    assert all(records[s.run_hash].status == "done" for s in specs)
 
 
 def _corrupt(path: Path) -> None:
@@ -204,8 +212,8 @@ def test_corrupt_file_with_its_deviation_pending_is_redone(
     assert ran == [pair[0].run_hash]
     with RunStore(tmp_path) as store:
         assert export_batch(store, pair, tmp_path, figures=False).deviations == 1
-        (physics,) = [r for r in store.rows() if r["plant"] == "bullet"]
-    assert physics["frechet_to_ideal_m"] >= 0
+        (physics,) = [r for r in store.records() if r.plant == "bullet"]
+    assert physics.frechet_to_ideal_m >= 0
 
 
 @pytest.mark.physics
@@ -234,3 +242,87 @@ def test_store_without_sha256_is_upgraded_and_checked(tmp_path: Path, specs: lis
     assert ran == [specs[2].run_hash]  # the two intact files are kept, the corrupt one redone
     db = sqlite3.connect(tmp_path / "runs.sqlite")
     assert db.execute("SELECT COUNT(*) FROM runs WHERE sha256 IS NULL").fetchone() == (0,)
+
+
+def _same_cells(a: RunRecord, b: RunRecord, columns: list[str]) -> None:
+    """Equal in every column, NaN equal to NaN (the store's "no value")."""
+    for column in columns:
+        x, y = a.value(column), b.value(column)
+        if isinstance(x, float) and math.isnan(x):
+            assert isinstance(y, float), column
+            assert math.isnan(y), column
+        else:
+            assert x == y, column
+            assert type(x) is type(y), column
+
+
+def _samples() -> bytes:
+    t = np.linspace(0.0, 1.0, 5)
+    zero = np.zeros_like(t)
+    return encode_trajectory(Trajectory(t, t, zero, zero, zero, zero, np.zeros((t.size, 0, 2))))
+
+
+def test_a_record_reads_back_as_it_was_written(tmp_path: Path, specs: list[RunSpec]) -> None:
+    spec = RunSpec(specs[0].scenario.model_copy(update={"sensing": "lidar"}), "iapf", "bullet")
+    metrics = Metrics(
+        d_trav_m=10.123456789012345,
+        e_rg_m=0.05,
+        d_min_m=math.inf,  # a value: no obstacle anywhere
+        clearance_min_m=-0.01,
+        reached=False,
+        collided=True,
+        time_to_goal_s=math.nan,  # no value: never arrived
+        steps=321,
+        sim_time_s=3.21,
+    )
+    written = spec_record(
+        spec,
+        reason="collision",
+        message="hit the obstacle",
+        metrics=metrics,
+        wall_time_s=0.125,
+        worker="h:1",
+        extras=(("peak_slip", math.inf), ("peak_tilt_rad", 0.25), ("unset", math.nan)),
+    )
+    failed_spec = RunSpec(specs[1].scenario, "tapf", "kinematic", seed=4, overrides=(("xi", 2.5),))
+    failed = spec_record(
+        failed_spec, worker="h:2", status="failed", error="RuntimeError: boom\ntraceback"
+    )
+    with RunStore(tmp_path) as store:
+        stored = [
+            store.record(spec, RunOutcome(written, _samples())),
+            store.record(failed_spec, RunOutcome(failed)),
+        ]
+        read = {r.run_hash: r for r in store.records()}
+    columns = [*batch_columns(stored), "sensing", "error"]
+    for record in stored:
+        again = read[record.run_hash]
+        _same_cells(record, again, columns)
+        assert again.extras[:2] == record.extras[:2]
+        assert again.overrides == record.overrides
+        assert (again.reached, again.collided, again.done) == (
+            record.reached,
+            record.collided,
+            record.done,
+        )
+    lidar = read[spec.run_hash]
+    assert lidar.sensing == "lidar"
+    assert lidar.metrics is not None
+    assert lidar.metrics.d_min_m == math.inf
+    assert math.isnan(lidar.number("time_to_goal_s"))
+    assert math.isnan(lidar.number("unset"))
+    assert read[failed_spec.run_hash].overrides == (("xi", 2.5),)
+    assert read[failed_spec.run_hash].metrics is None
+
+
+def test_a_damaged_row_names_its_store(tmp_path: Path, specs: list[RunSpec]) -> None:
+    _run(specs[:2], tmp_path)
+    db = sqlite3.connect(tmp_path / "runs.sqlite")
+    with db:
+        db.execute("UPDATE runs SET extras = '{not json' WHERE run_hash = ?", (specs[1].run_hash,))
+    db.close()
+    with RunStore(tmp_path) as store, pytest.raises(StoreError) as caught:
+        store.records([specs[0].run_hash])  # any damaged row is refused, not skipped
+    message = str(caught.value)
+    assert str(tmp_path / "runs.sqlite") in message
+    assert specs[1].run_hash[:12] in message

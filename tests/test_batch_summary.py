@@ -11,6 +11,8 @@ import pytest
 
 from iapf.batch import summarize, wilson_interval
 from iapf.batch.summary import write_summary_csv
+from iapf.sim.metrics import Metrics
+from iapf.sim.record import METRIC_COLUMNS, RunRecord
 
 
 @pytest.mark.parametrize(
@@ -47,51 +49,52 @@ def test_wilson_interval_edge_cases() -> None:
         wilson_interval(3, 2)
 
 
-def _row(planner: str, plant: str, reached: bool, **kw: Any) -> dict[str, Any]:
-    row: dict[str, Any] = {
-        "run_hash": f"{planner}{plant}{len(kw)}{reached}",
-        "pair_key": "p",
-        "status": "done",
-        "error": "",
-        "scenario": "s",
-        "planner": planner,
-        "plant": plant,
-        "seed": 0,
-        "n_obstacles": 1,
-        "n_moving": 0,
-        "overrides": {"xi": 2.0},
-        "reached": reached,
-        "reason": "reached" if reached else "stuck",
-        "message": "",
+def _record(planner: str, plant: str, reached: bool, **kw: Any) -> RunRecord:
+    """A stored run: metric names in ``kw`` set its metrics, the rest its fields."""
+    metrics: dict[str, Any] = {
         "d_trav_m": 10.0,
         "e_rg_m": 0.05,
         "d_min_m": 1.0,
         "clearance_min_m": 0.3,
+        "reached": reached,
         "collided": False,
         "time_to_goal_s": 20.0 if reached else math.nan,
         "steps": 100,
         "sim_time_s": 20.0,
-        "wall_time_s": 0.1,
-        "frechet_to_ideal_m": math.nan,
-        "rms_to_ideal_m": math.nan,
+    }
+    metrics |= {k: v for k, v in kw.items() if k in METRIC_COLUMNS}
+    fields: dict[str, Any] = {
+        "run_hash": f"{planner}{plant}{len(kw)}{reached}",
+        "pair_key": "p",
+        "overrides": (("xi", 2.0),),
         "worker": "h:1",
         "trajectory": "t.npz",
         "finished_at": "now",
     }
-    row.update(kw)
-    return row
+    fields |= {k: v for k, v in kw.items() if k not in METRIC_COLUMNS}
+    return RunRecord(
+        scenario="s",
+        planner=planner,
+        plant=plant,
+        reason="reached" if reached else "stuck",
+        message="",
+        metrics=None if fields.get("status") == "failed" else Metrics(**metrics),
+        wall_time_s=0.1,
+        n_obstacles=1,
+        **fields,
+    )
 
 
 def test_summary_statistics_and_csv(tmp_path: Path) -> None:
-    rows = [
-        _row("iapf", "kinematic", True, d_trav_m=10.0, d_min_m=1.0, time_to_goal_s=20.0),
-        _row("iapf", "kinematic", True, d_trav_m=12.0, d_min_m=2.0, time_to_goal_s=24.0),
-        _row("iapf", "kinematic", False, d_trav_m=99.0, d_min_m=3.0, collided=True),
-        _row("iapf", "kinematic", False, status="failed", error="boom"),
-        _row("iapf", "bullet", True, frechet_to_ideal_m=0.02, rms_to_ideal_m=0.01),
-        _row("iapf", "bullet", True, frechet_to_ideal_m=0.04, rms_to_ideal_m=0.03),
+    records = [
+        _record("iapf", "kinematic", True, d_trav_m=10.0, d_min_m=1.0, time_to_goal_s=20.0),
+        _record("iapf", "kinematic", True, d_trav_m=12.0, d_min_m=2.0, time_to_goal_s=24.0),
+        _record("iapf", "kinematic", False, d_trav_m=99.0, d_min_m=3.0, collided=True),
+        _record("iapf", "kinematic", False, status="failed", error="boom"),
+        _record("iapf", "bullet", True, frechet_to_ideal_m=0.02, rms_to_ideal_m=0.01),
+        _record("iapf", "bullet", True, frechet_to_ideal_m=0.04, rms_to_ideal_m=0.03),
     ]
-    (kin,) = (s for s in summarize(rows) if s.plant == "kinematic")
+    (kin,) = (s for s in summarize(records) if s.plant == "kinematic")
     assert (kin.runs, kin.failed, kin.successes) == (3, 1, 2)
     assert kin.success_rate == pytest.approx(2 / 3)
     assert (kin.success_ci95_low, kin.success_ci95_high) == wilson_interval(2, 3)
@@ -102,12 +105,12 @@ def test_summary_statistics_and_csv(tmp_path: Path) -> None:
     assert kin.time_to_goal_mean_s == pytest.approx(22.0)
     assert kin.deviation_pairs == 0
     assert math.isnan(kin.frechet_median_m)
-    (bul,) = (s for s in summarize(rows) if s.plant == "bullet")
+    (bul,) = (s for s in summarize(records) if s.plant == "bullet")
     assert bul.deviation_pairs == 2
     assert bul.frechet_median_m == pytest.approx(0.03)
     assert bul.frechet_max_m == pytest.approx(0.04)
 
-    write_summary_csv(tmp_path / "summary.csv", summarize(rows))
+    write_summary_csv(tmp_path / "summary.csv", summarize(records))
     with (tmp_path / "summary.csv").open() as fh:
         summary = list(csv.DictReader(fh))
     assert [(s["planner"], s["plant"]) for s in summary] == [
@@ -117,17 +120,17 @@ def test_summary_statistics_and_csv(tmp_path: Path) -> None:
 
 
 def test_summary_counts_the_verdicts_of_its_runs() -> None:
-    rows = [
-        _row("iapf", "bullet", True, run_hash="a"),
-        _row("iapf", "bullet", True, run_hash="b"),
-        _row("iapf", "bullet", True, run_hash="c"),
-        _row("iapf", "bullet", False, run_hash="d"),
-        _row("iapf", "kinematic", True, run_hash="e"),  # the reference: never judged
+    records = [
+        _record("iapf", "bullet", True, run_hash="a"),
+        _record("iapf", "bullet", True, run_hash="b"),
+        _record("iapf", "bullet", True, run_hash="c"),
+        _record("iapf", "bullet", False, run_hash="d"),
+        _record("iapf", "kinematic", True, run_hash="e"),  # the reference: never judged
     ]
     verdicts = {"a": "agrees", "b": "tie", "c": "timing", "d": "outcome+path"}
-    by_plant = {s.plant: s for s in summarize(rows, verdicts)}
+    by_plant = {s.plant: s for s in summarize(records, verdicts)}
     bullet = by_plant["bullet"]
     assert (bullet.agreeing, bullet.ties, bullet.disagreeing) == (1, 1, 2)
     kinematic = by_plant["kinematic"]
     assert (kinematic.agreeing, kinematic.ties, kinematic.disagreeing) == (0, 0, 0)
-    assert summarize(rows)[0].disagreeing == 0  # nothing judged, nothing counted
+    assert summarize(records)[0].disagreeing == 0  # nothing judged, nothing counted

@@ -7,7 +7,7 @@
 - :func:`load_barn_worlds` reads each world (:mod:`iapf.world.barn`) with its optimal
   path length and its difficulty (the mean clearance along the optimal path);
 - :func:`barn_specs` is the batch's runs: world × planner × plant;
-- :func:`judge_rows` turns the store's rows into :class:`BarnRun` rows: the challenge's
+- :func:`judge_records` turns the store's records into :class:`BarnRun` rows: the challenge's
   outcome, time and score (:mod:`iapf.analysis.barn_score`) and, for each physics
   run, the package's agreement verdict against its ideal twin (the one every job
   writes: :class:`iapf.batch.verdicts.TwinJudge`, through
@@ -24,7 +24,7 @@ import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Final
+from typing import Final
 
 import numpy as np
 import yaml
@@ -35,6 +35,7 @@ from iapf.batch.errors import BatchError
 from iapf.batch.spec import RunSpec
 from iapf.batch.summary import wilson_interval
 from iapf.core.outfile import write_output
+from iapf.sim.record import RunRecord
 from iapf.world.barn import (
     PathClearance,
     barn_mapping,
@@ -219,35 +220,35 @@ def barn_specs(
     ]
 
 
-def judge_rows(
-    rows: Sequence[dict[str, Any]],
+def judge_records(
+    records: Sequence[RunRecord],
     worlds: Sequence[BarnWorldInfo],
     verdicts: Mapping[str, Agreement],
 ) -> list[BarnRun]:
-    """The store's finished rows of a BARN batch, judged by the challenge's rules, each
+    """The store's finished records of a BARN batch, judged by the challenge's rules, each
     physics run with its verdict against the ideal twin (``verdicts`` by run hash, as
     :func:`iapf.batch.export.export_batch` judged them)."""
     by_name = {w.scenario.name: w for w in worlds}
-    done = [r for r in rows if r["status"] == "done" and r["scenario"] in by_name]
+    done = [r for r in records if r.done and r.scenario in by_name]
     out = []
     for r in done:
-        info = by_name[r["scenario"]]
+        info = by_name[r.scenario]
         judged = judge_barn_run(
-            r["reason"],
-            final_distance_m=r["e_rg_m"],
-            collided=r["collided"],
-            time_to_goal_s=r["time_to_goal_s"],
-            end_time_s=r["sim_time_s"],
+            r.reason,
+            final_distance_m=r.number("e_rg_m"),
+            collided=r.collided,
+            time_to_goal_s=r.number("time_to_goal_s"),
+            end_time_s=r.number("sim_time_s"),
             optimal_length_m=info.optimal_length_m,
         )
-        verdict = verdicts.get(r["run_hash"])
+        verdict = verdicts.get(r.run_hash)
         agrees = None if verdict is None else verdict.agrees
         why = "" if verdict is None else verdict.reason
         out.append(
             BarnRun(
                 world=info.index,
-                planner=r["planner"],
-                plant=r["plant"],
+                planner=r.planner,
+                plant=r.plant,
                 outcome=judged.outcome,
                 reason=judged.reason,
                 success=judged.success,
@@ -255,10 +256,10 @@ def judge_rows(
                 score=judged.score,
                 optimal_length_m=info.optimal_length_m,
                 clearance_mean_m=info.clearance.mean,
-                frechet_to_ideal_m=r["frechet_to_ideal_m"],
+                frechet_to_ideal_m=r.frechet_to_ideal_m,
                 agrees=agrees,
                 agreement=why,
-                run_hash=r["run_hash"],
+                run_hash=r.run_hash,
             )
         )
     out.sort(key=lambda b: (b.world, b.planner, b.plant))

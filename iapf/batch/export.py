@@ -60,15 +60,14 @@ def export_batch(
     """
     hashes = [s.run_hash for s in specs]
     pairs = fill_deviations(store, hashes, executor)
-    rows = store.rows(hashes)
     stored = store.records(hashes)
     verdicts = TwinJudge(store, specs, stored).against_ideal(stored)
     records = with_verdict_columns(stored, verdicts)
-    summaries = summarize(rows, {h: v.agreement for h, v in verdicts.items()})
+    summaries = summarize(stored, {h: v.agreement for h, v in verdicts.items()})
     runs_csv, summary_csv = out / "runs.csv", out / "summary.csv"
     write_runs_csv(runs_csv, records, batch_columns(records))
     write_summary_csv(summary_csv, summaries)
-    made = write_figures(rows, output_dir(out, "figures")) if figures else []
+    made = write_figures(stored, output_dir(out, "figures")) if figures else []
     return Exported(
         runs_csv, summary_csv, tuple(made), tuple(summaries), pairs, MappingProxyType(verdicts)
     )

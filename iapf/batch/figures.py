@@ -14,8 +14,9 @@ from typing import Any
 
 import numpy as np
 
-from iapf.batch.summary import group_by, swept_names, wilson_interval
+from iapf.batch.summary import group_by, wilson_interval
 from iapf.report.figures_style import save_figure
+from iapf.sim.record import RunRecord, swept_names
 
 
 def _figure(width: float, height: float) -> Any:
@@ -28,24 +29,28 @@ def _figure(width: float, height: float) -> Any:
     return fig
 
 
-def _done(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
-    return [r for r in rows if r["status"] == "done"]
+def _done(records: Sequence[RunRecord]) -> list[RunRecord]:
+    return [r for r in records if r.done]
 
 
-def success_vs_obstacles(rows: Sequence[dict[str, Any]], path: Path) -> Path | None:
+def _swept(record: RunRecord) -> dict[str, float]:
+    return dict(record.overrides)
+
+
+def success_vs_obstacles(records: Sequence[RunRecord], path: Path) -> Path | None:
     """Success rate (95% Wilson bars) against obstacle count, one line per planner × plant."""
-    done = _done(rows)
+    done = _done(records)
     if not done:
         return None
     fig = _figure(6.4, 4.0)
     ax = fig.subplots()
-    for (planner, plant), group in group_by(done, lambda r: (r["planner"], r["plant"])).items():
-        by_count = group_by(group, lambda r: r["n_obstacles"])
+    for (planner, plant), group in group_by(done, lambda r: (r.planner, r.plant)).items():
+        by_count = group_by(group, lambda r: r.n_obstacles)
         counts = sorted(by_count, key=int)
         rate, low, high = [], [], []
         for c in counts:
             g = by_count[c]
-            k = sum(r["reached"] for r in g)
+            k = sum(r.reached for r in g)
             lo, hi = wilson_interval(k, len(g))
             rate.append(k / len(g))
             low.append(k / len(g) - lo)
@@ -63,37 +68,33 @@ def success_vs_obstacles(rows: Sequence[dict[str, Any]], path: Path) -> Path | N
     return path
 
 
-def _grid(
-    group: Sequence[dict[str, Any]], a: str, b: str
-) -> tuple[list[float], list[float], Any, Any]:
-    xs = sorted({r["overrides"][a] for r in group})
-    ys = sorted({r["overrides"][b] for r in group})
+def _grid(group: Sequence[RunRecord], a: str, b: str) -> tuple[list[float], list[float], Any, Any]:
+    xs = sorted({_swept(r)[a] for r in group})
+    ys = sorted({_swept(r)[b] for r in group})
     success = np.full((len(ys), len(xs)), np.nan)
     d_min = np.full((len(ys), len(xs)), np.nan)
-    for (x, y), cell in group_by(group, lambda r: (r["overrides"][a], r["overrides"][b])).items():
+    for (x, y), cell in group_by(group, lambda r: (_swept(r)[a], _swept(r)[b])).items():
         i, j = ys.index(y), xs.index(x)
-        success[i, j] = np.mean([r["reached"] for r in cell])
-        finite = [r["d_min_m"] for r in cell if math.isfinite(r["d_min_m"])]
+        success[i, j] = np.mean([r.reached for r in cell])
+        finite = [r.number("d_min_m") for r in cell if math.isfinite(r.number("d_min_m"))]
         d_min[i, j] = np.mean(finite) if finite else np.nan
     return xs, ys, success, d_min
 
 
-def sweep_heatmaps(rows: Sequence[dict[str, Any]], folder: Path) -> list[Path]:
+def sweep_heatmaps(records: Sequence[RunRecord], folder: Path) -> list[Path]:
     """For each pair of parameters swept over 2+ values: success and mean D_min [m] maps.
 
     One figure per pair, ``heatmap_<a>_<b>.png``, with a column per planner × plant
     (only groups where both parameters apply) and the two quantities in rows.
     """
-    done = _done(rows)
+    done = _done(records)
     names = [
-        n
-        for n in swept_names(done)
-        if len({r["overrides"][n] for r in done if n in r["overrides"]}) > 1
+        n for n in swept_names(done) if len({_swept(r)[n] for r in done if n in _swept(r)}) > 1
     ]
     written: list[Path] = []
     for a, b in itertools.combinations(names, 2):
-        both = [r for r in done if a in r["overrides"] and b in r["overrides"]]
-        groups = group_by(both, lambda r: (r["planner"], r["plant"]))
+        both = [r for r in done if a in _swept(r) and b in _swept(r)]
+        groups = group_by(both, lambda r: (r.planner, r.plant))
         if not groups:
             continue
         fig = _figure(4.2 * len(groups), 7.0)
@@ -128,19 +129,19 @@ def sweep_heatmaps(rows: Sequence[dict[str, Any]], folder: Path) -> list[Path]:
     return written
 
 
-def deviation_cdf(rows: Sequence[dict[str, Any]], path: Path) -> Path | None:
+def deviation_cdf(records: Sequence[RunRecord], path: Path) -> Path | None:
     """Empirical CDF of the Fréchet distance [m] of physics runs to their ideal twins.
 
     Log-scaled distance axis: most runs deviate by centimetres, a few by metres (the
     physics run passed an obstacle on the other side), and both must stay visible.
     """
-    done = [r for r in _done(rows) if math.isfinite(r["frechet_to_ideal_m"])]
+    done = [r for r in _done(records) if math.isfinite(r.frechet_to_ideal_m)]
     if not done:
         return None
     fig = _figure(6.4, 4.0)
     ax = fig.subplots()
-    for (planner, plant), group in group_by(done, lambda r: (r["planner"], r["plant"])).items():
-        values = np.sort([max(r["frechet_to_ideal_m"], 1e-4) for r in group])
+    for (planner, plant), group in group_by(done, lambda r: (r.planner, r.plant)).items():
+        values = np.sort([max(r.frechet_to_ideal_m, 1e-4) for r in group])
         share = np.arange(1, values.size + 1) / values.size
         ax.step(values, share, where="post", label=f"{planner} / {plant} (n = {values.size})")
     ax.set_xscale("log")
@@ -154,14 +155,14 @@ def deviation_cdf(rows: Sequence[dict[str, Any]], path: Path) -> Path | None:
     return path
 
 
-def write_figures(rows: Sequence[dict[str, Any]], folder: Path) -> list[Path]:
+def write_figures(records: Sequence[RunRecord], folder: Path) -> list[Path]:
     """All batch figures into ``folder`` (created); returns the files written."""
     out: list[Path] = []
     for made in (
-        success_vs_obstacles(rows, folder / "success_vs_obstacles.png"),
-        deviation_cdf(rows, folder / "deviation_frechet_cdf.png"),
+        success_vs_obstacles(records, folder / "success_vs_obstacles.png"),
+        deviation_cdf(records, folder / "deviation_frechet_cdf.png"),
     ):
         if made is not None:
             out.append(made)
-    out += sweep_heatmaps(rows, folder)
+    out += sweep_heatmaps(records, folder)
     return out

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import enum
 import json
-from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from functools import cached_property
 from typing import Any, Final
@@ -130,13 +129,12 @@ def with_sensing(specs: list[RunSpec], sensings: tuple[str, ...]) -> list[RunSpe
     ]
 
 
-def sensing_of(row: Mapping[str, Any]) -> str:
-    """The sensing of a stored run (a store row: its spec's scenario; ``truth`` for a
-    row without a spec)."""
-    spec = row.get("spec")
-    if not spec:
+def sensing_of(canonical: str) -> str:
+    """The sensing of a run from its spec's canonical text (:attr:`RunSpec.canonical`,
+    as the store keeps it; ``truth`` when the text is empty or names none)."""
+    if not canonical:
         return "truth"
-    return str(json.loads(spec)["scenario"].get("sensing", "truth"))
+    return str(json.loads(canonical)["scenario"].get("sensing", "truth"))
 
 
 def unique_specs(specs: list[RunSpec]) -> list[RunSpec]:

@@ -43,7 +43,7 @@ from numpy.typing import NDArray
 
 from iapf.batch.errors import StoreError
 from iapf.batch.npz import decode_trajectory
-from iapf.batch.spec import RunSpec
+from iapf.batch.spec import RunSpec, sensing_of
 from iapf.batch.worker import RunOutcome
 from iapf.core.closing import Closing
 from iapf.core.hashing import sha256_hex
@@ -257,44 +257,25 @@ class RunStore(Closing):
                 [(sql_value(f), sql_value(r), h) for h, f, r in values],
             )
 
-    def rows(self, hashes: Iterable[str] | None = None) -> list[dict[str, Any]]:
-        """Rows as dicts (all, or those of ``hashes``), sorted by scenario, planner, plant, hash.
+    def records(self, hashes: Iterable[str] | None = None) -> list[RunRecord]:
+        """The stored runs (all, or those of ``hashes``), sorted by scenario, planner,
+        plant, hash.
 
-        Metric values come back as floats (NaN for missing), ``reached``/``collided`` as
-        bool, ``overrides`` as a dict.
+        A failed run has no metrics; a value stored as NULL reads NaN; ``sensing``
+        comes from the run's stored spec.
+
+        Raises
+        ------
+        StoreError
+            A row's overrides, extras or spec are not the JSON the store writes.
         """
-        rows = [
-            self._decode(r, self.root / DB_NAME) for r in self._db.execute("SELECT * FROM runs")
-        ]
+        db = self.root / DB_NAME
+        records = [_record(r, db) for r in self._db.execute("SELECT * FROM runs")]
         if hashes is not None:
             wanted = set(hashes)
-            rows = [r for r in rows if r["run_hash"] in wanted]
-        rows.sort(key=lambda r: (r["scenario"], r["planner"], r["plant"], r["run_hash"]))
-        return rows
-
-    @staticmethod
-    def _decode(row: sqlite3.Row, db: Path) -> dict[str, Any]:
-        out = dict(row)
-        try:
-            out["overrides"] = dict(json.loads(out["overrides"]))
-            extras = dict(json.loads(out["extras"]))
-            out["extras"] = {str(k): float_from_json(v) for k, v in extras.items()}
-        except (TypeError, ValueError, RecursionError):
-            raise StoreError(
-                f"{db}: run {str(out.get('run_hash'))[:12]}: its overrides or extras are not "
-                "the JSON the store writes; the store was edited or is damaged (remove that "
-                "run's row, or the folder, and run again)"
-            ) from None
-        for c in _NUMERIC_COLUMNS:
-            out[c] = float_from_sql(out[c])
-        for c in ("reached", "collided"):
-            out[c] = bool(out[c]) if out["status"] == "done" else False
-        out["steps"] = 0 if math.isnan(out["steps"]) else int(out["steps"])
-        return out
-
-    def records(self, hashes: Iterable[str] | None = None) -> list[RunRecord]:
-        """:meth:`rows` as :class:`RunRecord` (same selection and order)."""
-        return [_record(r) for r in self.rows(hashes)]
+            records = [r for r in records if r.run_hash in wanted]
+        records.sort(key=lambda r: (r.scenario, r.planner, r.plant, r.run_hash))
+        return records
 
     def load_trajectory(self, run_hash: str) -> dict[str, NDArray[np.float64]]:
         """The stored samples of a run (keys t, x, y, theta, v, omega, obstacles).
@@ -325,16 +306,34 @@ class RunStore(Closing):
         return int(self._db.execute("SELECT COUNT(*) FROM runs").fetchone()[0])
 
 
-def _record(row: dict[str, Any]) -> RunRecord:
-    done = row["status"] == "done"
-    metrics = Metrics(**{c: row[c] for c in METRIC_COLUMNS}) if done else None
+def _record(row: sqlite3.Row, db: Path) -> RunRecord:
+    """The record a row holds (see :meth:`RunStore.records`)."""
+    try:
+        overrides = dict(json.loads(row["overrides"]))
+        extras = {str(k): float_from_json(v) for k, v in dict(json.loads(row["extras"])).items()}
+        sensing = sensing_of(row["spec"])
+    except (TypeError, ValueError, KeyError, AttributeError, RecursionError):
+        raise StoreError(
+            f"{db}: run {str(row['run_hash'])[:12]}: its overrides, extras or spec are not "
+            "the JSON the store writes; the store was edited or is damaged (remove that "
+            "run's row, or the folder, and run again)"
+        ) from None
+    numbers = {c: float_from_sql(row[c]) for c in _NUMERIC_COLUMNS}
+    metrics = None
+    if row["status"] == "done":
+        values: dict[str, float | bool | int] = {c: numbers[c] for c in METRIC_COLUMNS}
+        values["reached"] = bool(numbers["reached"])
+        values["collided"] = bool(numbers["collided"])
+        values["steps"] = 0 if math.isnan(numbers["steps"]) else int(numbers["steps"])
+        metrics = Metrics(**values)  # type: ignore[arg-type]
     return RunRecord(
         **{c: row[c] for c in _PLAIN_COLUMNS},
         metrics=metrics,
-        wall_time_s=row["wall_time_s"],
-        frechet_to_ideal_m=row["frechet_to_ideal_m"],
-        rms_to_ideal_m=row["rms_to_ideal_m"],
-        overrides=tuple(row["overrides"].items()),
+        wall_time_s=numbers["wall_time_s"],
+        frechet_to_ideal_m=numbers["frechet_to_ideal_m"],
+        rms_to_ideal_m=numbers["rms_to_ideal_m"],
+        sensing=sensing,
+        overrides=tuple(overrides.items()),
         trajectory=row["trajectory"] or "",
-        extras=tuple(sorted(row["extras"].items())),
+        extras=tuple(sorted(extras.items())),
     )

@@ -26,11 +26,12 @@ import numpy as np
 from pydantic.dataclasses import dataclass as pdataclass
 
 from iapf.batch.scenes import SceneConfig, generate_scenes, occupancy_grid
-from iapf.batch.spec import RunSpec, sensing_of
+from iapf.batch.spec import RunSpec
 from iapf.batch.summary import group_by, wilson_interval
 from iapf.core.errors import IapfError
 from iapf.core.outfile import open_output, write_output
 from iapf.core.params import STRICT, param
+from iapf.sim.record import RunRecord
 from iapf.world.scenario import Scenario
 
 #: Study seeds used while tuning ``iapf-robust`` and ``dwa`` (scene seeds 1001-1092);
@@ -216,17 +217,17 @@ def _median(values: Sequence[float], q: float = 0.5) -> float:
     return float(np.quantile(finite, q)) if finite else math.nan
 
 
-def study_table(rows: Sequence[dict[str, Any]], shortest: dict[str, float]) -> list[StudyRow]:
-    """The study's rows from the store's rows and each scene's shortest path [m]."""
+def study_table(records: Sequence[RunRecord], shortest: dict[str, float]) -> list[StudyRow]:
+    """The study's rows from the store's records and each scene's shortest path [m]."""
     out = []
-    groups = group_by(rows, lambda r: (r["planner"], r["plant"], sensing_of(r)))
+    groups = group_by(records, lambda r: (r.planner, r.plant, r.sensing))
     for (planner, plant, sensing), group in groups.items():
-        done = [r for r in group if r["status"] == "done"]
+        done = [r for r in group if r.done]
         n = len(group)  # a failed run (an exception) counts as not reached
-        wins = sum(bool(r["reached"]) for r in done)
+        wins = sum(r.reached for r in done)
         low, high = wilson_interval(wins, n)
-        reached = [r for r in done if r["reached"]]
-        ratios = [r["d_trav_m"] / shortest[r["scenario"]] for r in reached]
+        reached = [r for r in done if r.reached]
+        ratios = [r.number("d_trav_m") / shortest[r.scenario] for r in reached]
         out.append(
             StudyRow(
                 planner=planner,
@@ -237,8 +238,8 @@ def study_table(rows: Sequence[dict[str, Any]], shortest: dict[str, float]) -> l
                 success_rate=wins / n if n else math.nan,
                 ci95_low=low,
                 ci95_high=high,
-                collision_rate=sum(bool(r["collided"]) for r in done) / n if n else math.nan,
-                time_to_goal_median_s=_median([r["time_to_goal_s"] for r in reached]),
+                collision_rate=sum(r.collided for r in done) / n if n else math.nan,
+                time_to_goal_median_s=_median([r.number("time_to_goal_s") for r in reached]),
                 path_ratio_median=_median(ratios),
                 path_ratio_p90=_median(ratios, 0.9),
                 sensing=sensing,
@@ -247,24 +248,39 @@ def study_table(rows: Sequence[dict[str, Any]], shortest: dict[str, float]) -> l
     return out
 
 
-def success_by_count(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+@dataclass(frozen=True)
+class CountRow:
+    """Success of one planner x plant x sensing at one obstacle count (bounds of the
+    95% Wilson interval rounded to 4 digits)."""
+
+    planner: str
+    plant: str
+    sensing: str
+    obstacles: int
+    runs: int
+    successes: int
+    ci95_low: float
+    ci95_high: float
+
+
+def success_by_count(records: Sequence[RunRecord]) -> list[CountRow]:
     """Success per planner x plant x sensing x obstacle count, with Wilson intervals."""
     out = []
-    key = group_by(rows, lambda r: (r["planner"], r["plant"], sensing_of(r), int(r["n_obstacles"])))
+    key = group_by(records, lambda r: (r.planner, r.plant, r.sensing, r.n_obstacles))
     for (planner, plant, sensing, count), group in sorted(key.items()):
-        wins = sum(bool(r["reached"]) for r in group if r["status"] == "done")
+        wins = sum(r.reached for r in group)  # a failed run did not reach
         low, high = wilson_interval(wins, len(group))
         out.append(
-            {
-                "planner": planner,
-                "plant": plant,
-                "sensing": sensing,
-                "obstacles": count,
-                "runs": len(group),
-                "successes": wins,
-                "ci95_low": round(low, 4),
-                "ci95_high": round(high, 4),
-            }
+            CountRow(
+                planner=planner,
+                plant=plant,
+                sensing=sensing,
+                obstacles=count,
+                runs=len(group),
+                successes=wins,
+                ci95_low=round(low, 4),
+                ci95_high=round(high, 4),
+            )
         )
     return out
 
@@ -286,19 +302,17 @@ def markdown_table(table: Sequence[StudyRow]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_study(
-    out: Path, rows: Sequence[dict[str, Any]], shortest: dict[str, float]
-) -> list[Path]:
+def write_study(out: Path, records: Sequence[RunRecord], shortest: dict[str, float]) -> list[Path]:
     """Write ``study.csv``, ``study_by_count.csv``, ``study.md`` and the figure."""
     from iapf.batch.figures import success_vs_obstacles
 
     out.mkdir(parents=True, exist_ok=True)
-    table = study_table(rows, shortest)
+    table = study_table(records, shortest)
     written = [out / "study.csv", out / "study_by_count.csv", out / "study.md"]
     _write_csv(written[0], [asdict(r) for r in table])
-    _write_csv(written[1], success_by_count(rows))
+    _write_csv(written[1], [asdict(c) for c in success_by_count(records)])
     write_output(written[2], markdown_table(table))
-    figure = success_vs_obstacles(rows, out / "success_vs_obstacles.png")
+    figure = success_vs_obstacles(records, out / "success_vs_obstacles.png")
     if figure is not None:
         written.append(figure)
     return written

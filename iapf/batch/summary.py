@@ -23,21 +23,22 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
 from dataclasses import asdict, dataclass, fields, replace
 from pathlib import Path
-from typing import Any, Final
+from typing import Any, Final, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
 
 from iapf.analysis.deviation import discrete_frechet, time_aligned_rms
-from iapf.batch.spec import sensing_of
 from iapf.batch.store import RunStore
 from iapf.core.outfile import open_output
-from iapf.sim.record import cell_text
+from iapf.sim.record import RunRecord, cell_text
 
 #: Two-sided 95% standard normal quantile.
 Z95: Final = 1.959963984540054
 
 IDEAL_PLANT: Final = "kinematic"
+
+_T = TypeVar("_T")
 
 
 def wilson_interval(successes: int, n: int, z: float = Z95) -> tuple[float, float]:
@@ -106,15 +107,15 @@ def fill_deviations(
     int
         Pairs computed.
     """
-    rows = store.rows(hashes)
-    ideal = {r["pair_key"]: r for r in rows if r["plant"] == IDEAL_PLANT and r["status"] == "done"}
+    records = store.records(hashes)
+    ideal = {r.pair_key: r for r in records if r.plant == IDEAL_PLANT and r.done}
     jobs = deque(
-        (r["run_hash"], ideal[r["pair_key"]]["run_hash"])
-        for r in rows
-        if r["plant"] != IDEAL_PLANT
-        and r["status"] == "done"
-        and r["pair_key"] in ideal
-        and math.isnan(r["frechet_to_ideal_m"])
+        (r.run_hash, ideal[r.pair_key].run_hash)
+        for r in records
+        if r.plant != IDEAL_PLANT
+        and r.done
+        and r.pair_key in ideal
+        and math.isnan(r.frechet_to_ideal_m)
     )
     count = len(jobs)
     if executor is None:
@@ -187,29 +188,29 @@ def _quantiles(values: Sequence[float]) -> tuple[float, float, float, float]:
     return mean, median, p90, float(finite.max())
 
 
-def summarize_group(rows: Sequence[dict[str, Any]], planner: str, plant: str) -> GroupSummary:
-    """The :class:`GroupSummary` of ``rows`` (already of one planner and plant)."""
-    done = [r for r in rows if r["status"] == "done"]
+def summarize_group(records: Sequence[RunRecord], planner: str, plant: str) -> GroupSummary:
+    """The :class:`GroupSummary` of ``records`` (already of one planner and plant)."""
+    done = [r for r in records if r.done]
     n = len(done)
-    wins = sum(r["reached"] for r in done)
+    wins = sum(r.reached for r in done)
     low, high = wilson_interval(wins, n)
-    reached = [r for r in done if r["reached"]]
-    d_trav = _stats([r["d_trav_m"] for r in reached])
-    d_min = _stats([r["d_min_m"] for r in done])
-    ttg = _stats([r["time_to_goal_s"] for r in reached])
-    fr = [r["frechet_to_ideal_m"] for r in done if math.isfinite(r["frechet_to_ideal_m"])]
-    rms = _quantiles([r["rms_to_ideal_m"] for r in done])
+    reached = [r for r in done if r.reached]
+    d_trav = _stats([r.number("d_trav_m") for r in reached])
+    d_min = _stats([r.number("d_min_m") for r in done])
+    ttg = _stats([r.number("time_to_goal_s") for r in reached])
+    fr = [r.frechet_to_ideal_m for r in done if math.isfinite(r.frechet_to_ideal_m)]
+    rms = _quantiles([r.rms_to_ideal_m for r in done])
     f_mean, f_med, f_p90, f_max = _quantiles(fr)
     return GroupSummary(
         planner=planner,
         plant=plant,
         runs=n,
-        failed=len(rows) - n,
+        failed=len(records) - n,
         successes=wins,
         success_rate=wins / n if n else math.nan,
         success_ci95_low=low,
         success_ci95_high=high,
-        collision_rate=sum(r["collided"] for r in done) / n if n else math.nan,
+        collision_rate=sum(r.collided for r in done) / n if n else math.nan,
         d_trav_mean_m=d_trav[0],
         d_trav_std_m=d_trav[1],
         d_min_mean_m=d_min[0],
@@ -226,28 +227,26 @@ def summarize_group(rows: Sequence[dict[str, Any]], planner: str, plant: str) ->
     )
 
 
-def group_by(
-    rows: Iterable[dict[str, Any]], key: Callable[[dict[str, Any]], Any]
-) -> dict[Any, list[dict[str, Any]]]:
-    """Rows bucketed by ``key(row)``, buckets in sorted key order."""
-    out: dict[Any, list[dict[str, Any]]] = {}
-    for row in rows:
-        out.setdefault(key(row), []).append(row)
+def group_by(items: Iterable[_T], key: Callable[[_T], Any]) -> dict[Any, list[_T]]:
+    """``items`` bucketed by ``key(item)``, buckets in sorted key order."""
+    out: dict[Any, list[_T]] = {}
+    for item in items:
+        out.setdefault(key(item), []).append(item)
     return dict(sorted(out.items(), key=lambda kv: str(kv[0])))
 
 
 def summarize(
-    rows: Sequence[dict[str, Any]], verdicts: Mapping[str, str] | None = None
+    records: Sequence[RunRecord], verdicts: Mapping[str, str] | None = None
 ) -> list[GroupSummary]:
-    """One :class:`GroupSummary` per planner × plant × sensing present in ``rows`` (a
-    planner's truth and lidar rows side by side); ``verdicts`` (the ``agreement``
+    """One :class:`GroupSummary` per planner × plant × sensing present in ``records`` (a
+    planner's truth and lidar runs side by side); ``verdicts`` (the ``agreement``
     label by run hash) fills in the verdict counts."""
-    groups = group_by(rows, lambda r: (r["planner"], r["plant"], sensing_of(r)))
+    groups = group_by(records, lambda r: (r.planner, r.plant, r.sensing))
     out = []
     for (planner, plant, sensing), group in groups.items():
         summary = replace(summarize_group(group, planner, plant), sensing=sensing)
         if verdicts:
-            labels = [verdicts[r["run_hash"]] for r in group if r["run_hash"] in verdicts]
+            labels = [verdicts[r.run_hash] for r in group if r.run_hash in verdicts]
             summary = replace(
                 summary,
                 agreeing=labels.count("agrees"),
@@ -256,11 +255,6 @@ def summarize(
             )
         out.append(summary)
     return out
-
-
-def swept_names(rows: Iterable[dict[str, Any]]) -> list[str]:
-    """Every sweep parameter name appearing in store rows, sorted (for figures)."""
-    return sorted({name for r in rows for name in r["overrides"]})
 
 
 def write_summary_csv(path: Path, summaries: Sequence[GroupSummary]) -> None:

@@ -72,6 +72,7 @@ def spec_record(
         seed=spec.seed,
         n_obstacles=len(spec.scenario.obstacles),
         n_moving=sum(o.moving for o in spec.scenario.obstacles),
+        sensing=spec.scenario.sensing,
         overrides=spec.overrides,
         **fields,
     )

@@ -20,7 +20,7 @@ from iapf.batch.barn import (
     BarnWorldInfo,
     available_worlds,
     barn_specs,
-    judge_rows,
+    judge_records,
     load_barn_worlds,
     select_worlds,
     summarize_barn,
@@ -137,9 +137,9 @@ def barn(
             specs, store, factory, retry_failed=retry_failed, on_record=on_record, on_start=on_start
         )
         exported = export_batch(store, specs, out, figures=False)  # fills the deviations
-        rows = store.rows(hashes)
-        runs = judge_rows(rows, worlds, exported.verdicts)
-        summaries = summarize_barn(runs, failed=sum(r["status"] != "done" for r in rows))
+        records = store.records(hashes)
+        runs = judge_records(records, worlds, exported.verdicts)
+        summaries = summarize_barn(runs, failed=sum(not r.done for r in records))
         written = write_barn_tables(out, runs, summaries, worlds, config.sensing)
         if config.figures and runs:
             written.append(write_barn_figure(out, runs))

@@ -139,8 +139,8 @@ def study(
     with RunStore(out) as store:
         report = run_batch(specs, store, factory, on_record=on_record, on_start=on_start)
         exported = export_batch(store, specs, out, figures=False)
-        rows = store.rows(hashes)
-    written = write_study(out, rows, shortest)
+        records = store.records(hashes)
+    written = write_study(out, records, shortest)
     _, manifest, index = finish_store_job(  # once the store is closed
         out,
         store,

@@ -124,6 +124,8 @@ class RunRecord:
         physics twins; empty outside the batch engine.
     seed, n_obstacles, n_moving
         Scene seed, obstacle count and moving obstacle count.
+    sensing
+        What the planner saw: ``truth`` (the scenario's obstacles) or ``lidar``.
     overrides
         Swept parameters as (name, value) pairs.
     worker, trajectory, finished_at
@@ -149,6 +151,7 @@ class RunRecord:
     seed: int = 0
     n_obstacles: int = 0
     n_moving: int = 0
+    sensing: str = "truth"
     overrides: tuple[tuple[str, float], ...] = ()
     worker: str = ""
     trajectory: str = ""
@@ -174,6 +177,22 @@ class RunRecord:
     def done(self) -> bool:
         """True when the run ended with a termination reason (not a failure)."""
         return self.status == "done"
+
+    @property
+    def reached(self) -> bool:
+        """True when the run reached the goal (a failed run did not)."""
+        return self.metrics is not None and self.metrics.reached
+
+    @property
+    def collided(self) -> bool:
+        """True when the run collided (a failed run has no collision on record)."""
+        return self.metrics is not None and self.metrics.collided
+
+    def number(self, column: str) -> float:
+        """The value of a numeric column (:meth:`value`) as a float; NaN where the run
+        has none (a failed run's metrics, a missing extra)."""
+        value = self.value(column)
+        return float(value) if isinstance(value, int | float) else math.nan
 
     def value(self, column: str) -> Cell:
         """The value of one output column (None where the run has none)."""
