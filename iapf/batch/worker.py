@@ -60,22 +60,29 @@ def spec_record(
 ) -> RunRecord:
     """The record of a run of ``spec``: its identity from the spec, the rest ``fields``."""
     return RunRecord(
-        scenario=spec.scenario.name,
-        planner=spec.planner,
-        plant=spec.plant,
         reason=reason,
         message=message,
         metrics=metrics,
         wall_time_s=wall_time_s,
-        run_hash=spec.run_hash,
-        pair_key=spec.pair_key,
-        seed=spec.seed,
-        n_obstacles=len(spec.scenario.obstacles),
-        n_moving=sum(o.moving for o in spec.scenario.obstacles),
-        sensing=spec.scenario.sensing,
-        overrides=spec.overrides,
+        **spec_identity(spec),
         **fields,
     )
+
+
+def spec_identity(spec: RunSpec) -> dict[str, Any]:
+    """The fields of a run's record that its spec decides (names, hashes, scene)."""
+    return {
+        "scenario": spec.scenario.name,
+        "planner": spec.planner,
+        "plant": spec.plant,
+        "run_hash": spec.run_hash,
+        "pair_key": spec.pair_key,
+        "seed": spec.seed,
+        "n_obstacles": len(spec.scenario.obstacles),
+        "n_moving": sum(o.moving for o in spec.scenario.obstacles),
+        "sensing": spec.scenario.sensing,
+        "overrides": spec.overrides,
+    }
 
 
 def worker_id() -> str:
@@ -130,14 +137,8 @@ def execute(spec: RunSpec) -> RunOutcome:
         elapsed = time.perf_counter() - started
         return failed_outcome(spec, describe_exception(exc), elapsed, who)
     npz = encode_trajectory(result.trajectory)
-    record = spec_record(
-        spec,
-        reason=result.reason.value,
-        message=result.message,
-        metrics=result.metrics,
-        wall_time_s=time.perf_counter() - started,
-        worker=who,
-        extras=tuple(sorted(result.extras.items())),
+    record = RunRecord.from_result(
+        result, **spec_identity(spec), wall_time_s=time.perf_counter() - started, worker=who
     )
     return RunOutcome(record, npz)
 

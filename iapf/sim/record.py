@@ -160,18 +160,20 @@ class RunRecord:
 
     @classmethod
     def from_result(cls, result: RunResult, **identity: Any) -> RunRecord:
-        """The record of a finished :class:`RunResult`; ``identity`` sets further fields."""
-        extras = tuple(sorted(result.extras.items()))
-        return cls(
-            scenario=result.scenario,
-            planner=result.planner,
-            plant=result.plant,
-            reason=result.reason.value,
-            message=result.message,
-            metrics=result.metrics,
-            wall_time_s=result.wall_time_s,
-            **({"extras": extras} | identity),
-        )
+        """The record of a finished :class:`RunResult` (the one place a result becomes a
+        record); ``identity`` sets further fields, or replaces the result's (a batch
+        names the run as its spec does, and times it whole)."""
+        taken: dict[str, Any] = {
+            "scenario": result.scenario,
+            "planner": result.planner,
+            "plant": result.plant,
+            "reason": result.reason.value,
+            "message": result.message,
+            "metrics": result.metrics,
+            "wall_time_s": result.wall_time_s,
+            "extras": tuple(sorted(result.extras.items())),
+        }
+        return cls(**(taken | identity))
 
     @property
     def done(self) -> bool:
