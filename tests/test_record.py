@@ -153,3 +153,15 @@ def test_extra_per_run_values_reach_the_store_and_both_runs_csv(
     with (tmp_path / "eval.csv").open() as fh:
         header = next(csv.reader(fh))
     assert header == [*RUN_COLUMNS, "peak_slip", "peak_tilt_rad"]
+
+
+def test_a_failed_run_did_not_arrive_and_has_no_numbers() -> None:
+    failed = _record(status="failed", metrics=None, error="RuntimeError: boom")
+    assert (failed.reached, failed.collided) == (False, False)
+    assert math.isnan(failed.number("d_trav_m"))
+    crashed = _record(reason="collision", metrics=_metrics(reached=False, collided=True))
+    assert (crashed.reached, crashed.collided) == (False, True)
+    assert crashed.number("steps") == 2000.0
+    assert crashed.number("d_min_m") == math.inf  # a value, not a missing one
+    assert math.isnan(crashed.number("planner"))  # a name is not a number
+    assert math.isnan(crashed.number("no_such_extra"))
