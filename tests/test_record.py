@@ -137,7 +137,8 @@ def test_extra_per_run_values_reach_the_store_and_both_runs_csv(
 
     def with_peaks(*args: object) -> object:
         result = real(*args)  # type: ignore[arg-type]
-        return dataclasses.replace(result, extras={"peak_tilt_rad": 0.25, "peak_slip": math.inf})
+        peaks = (("peak_slip", math.inf), ("peak_tilt_rad", 0.25))
+        return dataclasses.replace(result, record=dataclasses.replace(result.record, extras=peaks))
 
     monkeypatch.setattr(worker, "simulate", with_peaks)
     spec = RunSpec(resolve_scenario("EN3"), "iapf", "kinematic")
@@ -165,3 +166,29 @@ def test_a_failed_run_did_not_arrive_and_has_no_numbers() -> None:
     assert crashed.number("d_min_m") == math.inf  # a value, not a missing one
     assert math.isnan(crashed.number("planner"))  # a name is not a number
     assert math.isnan(crashed.number("no_such_extra"))
+
+
+def test_a_failed_run_keeps_what_the_planner_saw() -> None:
+    failed = _record(status="failed", metrics=None, error="boom", sensing="lidar")
+    assert failed.value("sensing") == "lidar"
+    assert failed.value("reason") is None  # a failed run ended with no reason
+
+
+def test_a_result_reads_every_field_from_its_record() -> None:
+    import numpy as np
+
+    from iapf.sim.loop import Reason, RunResult, Trajectory
+
+    zeros = np.zeros(2)
+    samples = Trajectory(zeros, zeros, zeros, zeros, zeros, zeros, np.zeros((2, 0, 2)))
+    record = _record(reason="stuck", extras=(("slip_peak_mps", 0.5), ("note", "x"), ("n", 3)))
+    result = RunResult.from_record(record, samples)
+    assert result.record is record
+    assert (result.scenario, result.planner, result.plant) == ("S", "iapf", "kinematic")
+    assert result.reason is Reason.STUCK
+    assert not result.success
+    assert (result.message, result.wall_time_s) == (record.message, 0.25)
+    assert result.metrics is record.metrics
+    assert result.extras == {"slip_peak_mps": 0.5, "n": 3.0}  # the numeric extras only
+    with pytest.raises(ValueError, match="S/iapf/kinematic: the run failed"):
+        RunResult.from_record(_record(status="failed", metrics=None), samples)

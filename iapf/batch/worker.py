@@ -10,6 +10,7 @@ none outlives its run.
 from __future__ import annotations
 
 import ctypes
+import dataclasses
 import logging
 import os
 import socket
@@ -137,8 +138,8 @@ def execute(spec: RunSpec) -> RunOutcome:
         elapsed = time.perf_counter() - started
         return failed_outcome(spec, describe_exception(exc), elapsed, who)
     npz = encode_trajectory(result.trajectory)
-    record = RunRecord.from_result(
-        result, **spec_identity(spec), wall_time_s=time.perf_counter() - started, worker=who
+    record = dataclasses.replace(
+        result.record, **spec_identity(spec), wall_time_s=time.perf_counter() - started, worker=who
     )
     return RunOutcome(record, npz)
 

@@ -223,7 +223,9 @@ def evaluate(
             by_hash = {r.run_hash: r for r in store.records(hashes)}
             records = [by_hash[h] for h in hashes]
             results = {
-                h: by_hash[h].to_result(_trajectory(store, h)) for h in by_hash if by_hash[h].done
+                h: RunResult.from_record(by_hash[h], _trajectory(store, h))
+                for h in by_hash
+                if by_hash[h].done
             }
             verdicts = judge_evaluation(TwinJudge(store, specs, records), records, label)
     finally:

@@ -56,7 +56,7 @@ def run(config: RunConfig, out: Path, *, force: bool = False, gui: bool = False)
         result = simulate(scenario, chosen, recorder or plant)
     finally:
         plant.close()
-    record = RunRecord.from_result(result)
+    record = result.record
     traj, summary = write_run(record, result.trajectory, out)
     made: list[Path] = []
     if recorder is not None:

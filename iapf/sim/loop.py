@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import cast
 
 import numpy as np
@@ -18,6 +18,7 @@ from iapf.core.planning import CommandPlanner, ForcePlanner, Planner, Pose
 from iapf.sim.laser_sight import LaserSight, ScanLog
 from iapf.sim.metrics import Metrics, compute_metrics
 from iapf.sim.plant import Plant, ReportingPlant
+from iapf.sim.record import RunRecord
 from iapf.sim.registry import make_planner
 from iapf.sim.scanning import scanning
 from iapf.sim.termination import (
@@ -66,19 +67,74 @@ class Trajectory:
 
 @dataclass(frozen=True)
 class RunResult:
-    """One run's outcome: what ended it, the samples and the metrics."""
+    """One finished run: its record (what ended it, the metrics) and its samples.
 
-    scenario: str
-    planner: str
-    plant: str
-    reason: Reason
-    message: str
+    The record (:class:`iapf.sim.record.RunRecord`) holds every field of the run; the
+    properties below read it, so a field lives in one place.
+
+    Attributes
+    ----------
+    record
+        The run's record; it has metrics (a result is a run that ended with a reason).
+    trajectory
+        The samples.
+    scans
+        Under ``sensing: lidar``, the scans and what perception showed (for drawing).
+    """
+
+    record: RunRecord
     trajectory: Trajectory
-    metrics: Metrics
-    wall_time_s: float
-    extras: dict[str, float] = field(default_factory=dict)
-    #: Under ``sensing: lidar``, the scans and what perception showed (for drawing).
     scans: ScanLog | None = None
+
+    def __post_init__(self) -> None:
+        if self.record.metrics is None:
+            r = self.record
+            raise ValueError(f"{r.scenario}/{r.planner}/{r.plant}: the run failed")
+
+    @classmethod
+    def from_record(cls, record: RunRecord, trajectory: Trajectory) -> RunResult:
+        """A stored (done) run with its samples read back, for figures."""
+        return cls(record, trajectory)
+
+    @property
+    def scenario(self) -> str:
+        """Name of the scenario."""
+        return self.record.scenario
+
+    @property
+    def planner(self) -> str:
+        """Name of the planner."""
+        return self.record.planner
+
+    @property
+    def plant(self) -> str:
+        """Name of the plant."""
+        return self.record.plant
+
+    @property
+    def reason(self) -> Reason:
+        """What ended the run."""
+        return Reason(self.record.reason)
+
+    @property
+    def message(self) -> str:
+        """What ended the run, in words."""
+        return self.record.message
+
+    @property
+    def metrics(self) -> Metrics:
+        """The run's metrics."""
+        return cast(Metrics, self.record.metrics)  # never None: see __post_init__
+
+    @property
+    def wall_time_s(self) -> float:
+        """Wall-clock time of the run [s]."""
+        return self.record.wall_time_s
+
+    @property
+    def extras(self) -> dict[str, float]:
+        """The record's numeric extras (e.g. physics peaks), by name."""
+        return {k: float(v) for k, v in self.record.extras if isinstance(v, int | float)}
 
     @property
     def success(self) -> bool:
@@ -181,18 +237,17 @@ def simulate(scenario: Scenario, planner: Planner | str, plant: Plant) -> RunRes
     metrics = compute_metrics(traj, scenario, reached=reason is Reason.REACHED)
     wall = time.perf_counter() - started
     extras = _plant_extras(plant) | ({} if sight is None else sight.extras())
-    return RunResult(
+    record = RunRecord(
         scenario.name,
         planner.name,
         plant.name,
-        reason,
+        reason.value,
         message,
-        traj,
         metrics,
         wall,
-        extras,
-        None if sight is None else sight.log(),
+        extras=tuple(sorted(extras.items())),
     )
+    return RunResult(record, traj, None if sight is None else sight.log())
 
 
 class PlantFaultError(IapfError):

@@ -32,7 +32,6 @@ from typing import Any, Final, Literal
 
 from iapf.core.outfile import open_output
 from iapf.core.text import spreadsheet_safe
-from iapf.sim.loop import RunResult, Trajectory
 from iapf.sim.metrics import Metrics
 from iapf.sim.termination import Reason
 
@@ -86,7 +85,7 @@ COLUMN_FORMATS: Final[Mapping[str, str]] = {
 _FAILED_KEEPS: Final = frozenset(
     {
         *BATCH_LEADING_COLUMNS,
-        *("scenario", "planner", "plant", "message", "trajectory"),
+        *("scenario", "planner", "plant", "message", "sensing", "trajectory"),
         *BATCH_SCENE_COLUMNS,
         *VOLATILE_COLUMNS,
     }
@@ -158,23 +157,6 @@ class RunRecord:
     finished_at: str = ""
     extras: tuple[tuple[str, Cell], ...] = ()
 
-    @classmethod
-    def from_result(cls, result: RunResult, **identity: Any) -> RunRecord:
-        """The record of a finished :class:`RunResult` (the one place a result becomes a
-        record); ``identity`` sets further fields, or replaces the result's (a batch
-        names the run as its spec does, and times it whole)."""
-        taken: dict[str, Any] = {
-            "scenario": result.scenario,
-            "planner": result.planner,
-            "plant": result.plant,
-            "reason": result.reason.value,
-            "message": result.message,
-            "metrics": result.metrics,
-            "wall_time_s": result.wall_time_s,
-            "extras": tuple(sorted(result.extras.items())),
-        }
-        return cls(**(taken | identity))
-
     @property
     def done(self) -> bool:
         """True when the run ended with a termination reason (not a failure)."""
@@ -213,22 +195,6 @@ class RunRecord:
             value: Cell = getattr(self, column)
             return value
         return None
-
-    def to_result(self, trajectory: Trajectory) -> RunResult:
-        """This (done) run as a :class:`RunResult` with its samples, for figures."""
-        if self.metrics is None:
-            raise ValueError(f"{self.scenario}/{self.planner}/{self.plant}: the run failed")
-        return RunResult(
-            self.scenario,
-            self.planner,
-            self.plant,
-            Reason(self.reason),
-            self.message,
-            trajectory,
-            self.metrics,
-            self.wall_time_s,
-            {k: float(v) for k, v in self.extras if isinstance(v, int | float)},
-        )
 
 
 _FIELD_NAMES: Final = frozenset(f.name for f in fields(RunRecord)) - {"metrics", "extras"}
