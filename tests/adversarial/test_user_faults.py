@@ -243,7 +243,10 @@ def test_overlay_and_animation_legends_name_every_plant(tmp_path: Path) -> None:
 
     scene = load_scenario(_short_scene(tmp_path / "short.yaml", "short"))
     ideal = simulate(scene, "iapf", KinematicPlant())
-    twins = [dataclasses.replace(ideal, plant=p) for p in ("bullet", "mujoco")]
+    twins = [
+        dataclasses.replace(ideal, record=dataclasses.replace(ideal.record, plant=p))
+        for p in ("bullet", "mujoco")
+    ]
     for twin, label in zip(twins, ("physics (PyBullet)", "physics (MuJoCo)"), strict=True):
         fig = overlay_figure_obj(ideal, twin, scene)
         legends = [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None]
