@@ -4,6 +4,7 @@ tie probe says no where a scene has one way."""
 
 from __future__ import annotations
 
+import dataclasses
 from functools import cache
 
 import pytest
@@ -67,7 +68,7 @@ def test_slippery_wheels_are_reported_as_disagreeing() -> None:
 
 def test_a_different_outcome_disagrees_even_on_the_same_path() -> None:
     ideal, physics = _pair()
-    stuck = type(physics)(**{**physics.__dict__, "reason": type(physics.reason).STUCK})
+    stuck = dataclasses.replace(physics, record=dataclasses.replace(physics.record, reason="stuck"))
     verdict = judge_agreement(ideal, stuck)
     assert verdict.agreement == "outcome"
     assert "outcome kinematic reached vs bullet stuck" in verdict.reason
