@@ -104,6 +104,7 @@ def test_truth_sensing_is_the_default_and_lidar_runs_from_the_scan() -> None:
     expected = lidar.trajectory.t[-1] / en3.lidar.period
     assert lidar.extras["lidar_scans"] == pytest.approx(expected, rel=0.05)
     assert lidar.success
+    assert (truth.record.sensing, lidar.record.sensing) == ("truth", "lidar")
 
 
 def test_an_obstacle_at_the_border_of_the_view_keeps_its_circle() -> None:

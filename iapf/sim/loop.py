@@ -245,6 +245,7 @@ def simulate(scenario: Scenario, planner: Planner | str, plant: Plant) -> RunRes
         message,
         metrics,
         wall,
+        sensing=scenario.sensing,
         extras=tuple(sorted(extras.items())),
     )
     return RunResult(record, traj, None if sight is None else sight.log())
