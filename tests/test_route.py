@@ -14,10 +14,14 @@ from hypothesis import strategies as st
 from iapf.analysis.barn_score import barn_score
 from iapf.planners.route.follow import half_width
 from iapf.planners.route.plan import (
+    Discs,
     Route,
     RouteParams,
+    clearance_map,
     corner_speeds,
+    grid_path,
     plan_route,
+    shortcut,
     surface_clearance,
 )
 from iapf.sim.loop import Reason, simulate
@@ -332,6 +336,70 @@ def test_surface_clearance_is_the_nearest_surface_of_any_disc(
     for (cx, cy), r in zip(centres, radii, strict=True):
         brute = np.minimum(brute, np.hypot(points[:, 0] - cx, points[:, 1] - cy) - r)
     assert np.array_equal(surface_clearance(points, centres, radii), brute)
+
+
+@settings(max_examples=25, deadline=None)
+@given(count=st.integers(0, 300), cap=st.floats(0.0, 2.0), seed=st.integers(0, 1000))
+def test_a_capped_clearance_is_exact_up_to_the_cap(count: int, cap: float, seed: int) -> None:
+    """Below the cap a capped search gives the exact clearance; past it, the exact one
+    or inf, never a value that understates it."""
+    rng = np.random.default_rng(seed)
+    centres = rng.uniform(-5, 5, (count, 2))
+    radii = np.full(count, 0.075)
+    points = rng.uniform(-6, 6, (500, 2))
+    discs = Discs(centres, radii)
+    exact, capped = discs.clearance(points), discs.clearance(points, cap)
+    near = exact <= cap
+    assert np.array_equal(capped[near], exact[near])
+    assert np.all((capped[~near] == exact[~near]) | np.isinf(capped[~near]))
+
+
+def _shortcut_one_by_one(points: np.ndarray, discs: Discs, floor: float, step: float) -> np.ndarray:
+    """Step 4 checked one segment at a time: each vertex joined to the farthest later one
+    whose every segment on the way keeps the clearance the polyline had."""
+    own = discs.clearance(points)
+    kept, i = [0], 0
+    while i < len(points) - 1:
+        j = i + 1
+        need = min(floor, float(own[i]), float(own[j]))
+        while j + 1 < len(points):
+            need_next = min(need, float(own[j + 1]))
+            a, b = points[i], points[j + 1]
+            n = max(2, math.ceil(float(np.hypot(*(b - a))) / step) + 1)
+            t = np.linspace(0.0, 1.0, n)[:, None]
+            if discs.clearance(a * (1.0 - t) + b * t).min() < need_next:
+                break
+            j, need = j + 1, need_next
+        kept.append(j)
+        i = j
+    return points[kept]
+
+
+@settings(max_examples=30, deadline=None)
+@given(count=st.integers(1, 250), seed=st.integers(0, 1000))
+def test_the_batched_shortcut_and_the_capped_map_change_no_route(count: int, seed: int) -> None:
+    """The grid path over a map capped at inflation + comfort is the one over the exact
+    map, and shortcutting it in batches keeps the vertices one-by-one keeps."""
+    rng = np.random.default_rng(seed)
+    centres = rng.uniform(-3, 3, (count, 2))
+    radii = np.full(count, 0.075)
+    start, goal = (-4.0, -4.0), (4.0, 4.0)
+    inflation = 0.25 + PARAMS.margin
+    cap = inflation + PARAMS.comfort
+    discs = Discs(centres, radii)
+    ends = np.array([start, goal])
+    exact = clearance_map(discs, ends, PARAMS)
+    capped = clearance_map(discs, ends, PARAMS, cap)
+    if count >= 64:  # searched through a tree: the cap cuts the search far from the discs
+        assert np.isinf(capped.clearance).any()
+    cells = grid_path(exact, start, goal, inflation, PARAMS)
+    assert grid_path(capped, start, goal, inflation, PARAMS) == cells
+    if cells is None:
+        return
+    points = np.vstack([ends[:1], np.array([exact.centre(i, j) for i, j in cells]), ends[1:]])
+    step = 0.5 * PARAMS.resolution
+    batched = shortcut(points, discs, cap, step)
+    assert np.array_equal(batched, _shortcut_one_by_one(points, discs, cap, step))
 
 
 @settings(max_examples=60, deadline=None)

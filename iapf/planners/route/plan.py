@@ -85,7 +85,8 @@ class ClearanceMap:
         Cell size [m].
     clearance
         Shape (rows, columns); row ``i``, column ``j`` is the cell centred at
-        ``origin + (j, i) · resolution``.
+        ``origin + (j, i) · resolution``. A clearance past the map's cap (the
+        clearance beyond which the route's cost no longer changes) may read inf.
     """
 
     origin: tuple[float, float]
@@ -104,40 +105,67 @@ class ClearanceMap:
         return self.origin[0] + j * self.resolution, self.origin[1] + i * self.resolution
 
 
-def surface_clearance(points: FloatArray, centres: FloatArray, radii: FloatArray) -> FloatArray:
-    """Distance from each point (P, 2) to the nearest disc surface [m] (inf with no disc);
-    negative inside a disc.
+class Discs:
+    """Discs (``centres`` (K, 2) [m], ``radii`` (K,) [m]) to measure clearance against.
 
     Discs of one radius are searched together through a k-d tree (the nearest centre
-    is the nearest surface among them), so a map of many equal cells costs
-    O(P log K), not O(P K).
+    is the nearest surface among them), built once here, so a map of many equal cells
+    costs O(P log K) a query of P points, not O(P K).
     """
-    best = np.full(len(points), np.inf)
-    if len(radii) == 0 or len(points) == 0:
+
+    def __init__(self, centres: FloatArray, radii: FloatArray) -> None:
+        self.centres, self.radii = centres, radii
+        self._groups: list[tuple[float, FloatArray, Any]] = []
+        self._loop = True
+        if len(radii):
+            sizes, which = np.unique(radii, return_inverse=True)
+            self._loop = len(sizes) > _TREE_RADII or len(radii) < _TREE_DISCS
+            if not self._loop:
+                for k, r in enumerate(sizes.tolist()):
+                    group = centres[which == k]
+                    self._groups.append((r, group, cKDTree(group)))
+
+    def clearance(self, points: FloatArray, cap: float = math.inf) -> FloatArray:
+        """Distance from each point (P, 2) to the nearest disc surface [m] (inf with no
+        disc); negative inside a disc. A distance above ``cap`` [m] may come back as
+        inf (the search stops there: a caller that treats every clearance past ``cap``
+        alike saves the rest)."""
+        best = np.full(len(points), np.inf)
+        if len(self.radii) == 0 or len(points) == 0:
+            return best
+        if self._loop:
+            for (cx, cy), r in zip(self.centres, self.radii, strict=True):
+                best = np.minimum(best, np.hypot(points[:, 0] - cx, points[:, 1] - cy) - r)
+            return best
+        for r, group, tree in self._groups:
+            # a centre farther than cap + r + 1 cm: the surface is past cap (inf: no bound)
+            _, nearest = tree.query(points, distance_upper_bound=cap + r + 0.01)
+            found = np.flatnonzero(nearest < len(group))
+            c = group[nearest[found]]  # the distance as the loop takes it, to the same rounding
+            q = points[found]
+            best[found] = np.minimum(
+                best[found], np.hypot(q[:, 0] - c[:, 0], q[:, 1] - c[:, 1]) - r
+            )
         return best
-    sizes, which = np.unique(radii, return_inverse=True)
-    if len(sizes) > _TREE_RADII or len(radii) < _TREE_DISCS:
-        for (cx, cy), r in zip(centres, radii, strict=True):
-            best = np.minimum(best, np.hypot(points[:, 0] - cx, points[:, 1] - cy) - r)
-        return best
-    for k, r in enumerate(sizes.tolist()):
-        group = centres[which == k]
-        _, nearest = cKDTree(group).query(points)
-        c = group[nearest]  # the distance as the loop takes it, to the same rounding
-        best = np.minimum(best, np.hypot(points[:, 0] - c[:, 0], points[:, 1] - c[:, 1]) - r)
-    return best
 
 
-#: :func:`surface_clearance` searches a k-d tree per radius from this many discs on,
-#: when they come in at most :data:`_TREE_RADII` sizes (a map's cells: one size).
+def surface_clearance(points: FloatArray, centres: FloatArray, radii: FloatArray) -> FloatArray:
+    """Distance from each point (P, 2) to the nearest disc surface [m] (inf with no disc);
+    negative inside a disc (:class:`Discs`, for one query)."""
+    return Discs(centres, radii).clearance(points)
+
+
+#: :class:`Discs` searches a k-d tree per radius from this many discs on, when they
+#: come in at most :data:`_TREE_RADII` sizes (a map's cells: one size).
 _TREE_DISCS, _TREE_RADII = 64, 8
 
 
 def clearance_map(
-    centres: FloatArray, radii: FloatArray, corners: FloatArray, params: RouteParams
+    discs: Discs, corners: FloatArray, params: RouteParams, cap: float = math.inf
 ) -> ClearanceMap:
     """The clearance grid over the box spanned by ``corners`` (points, (P, 2)) and the
-    obstacles, padded by ``params.border``."""
+    obstacles, padded by ``params.border``; a clearance past ``cap`` [m] may read inf."""
+    centres, radii = discs.centres, discs.radii
     pts = np.vstack([corners, centres - radii[:, None], centres + radii[:, None]])
     low = pts.min(axis=0) - params.border
     high = pts.max(axis=0) + params.border
@@ -145,7 +173,7 @@ def clearance_map(
     cols = math.ceil((high[0] - low[0]) / res) + 1
     rows = math.ceil((high[1] - low[1]) / res) + 1
     gx, gy = np.meshgrid(low[0] + res * np.arange(cols), low[1] + res * np.arange(rows))
-    flat = surface_clearance(np.column_stack((gx.ravel(), gy.ravel())), centres, radii)
+    flat = discs.clearance(np.column_stack((gx.ravel(), gy.ravel())), cap)
     return ClearanceMap((float(low[0]), float(low[1])), res, flat.reshape(rows, cols))
 
 
@@ -209,45 +237,52 @@ def _nearest_free(grid: ClearanceMap, free: NDArray[np.bool_], point: tuple[floa
     return int(fi[k] * cols + fj[k])
 
 
-def shortcut(
-    points: FloatArray,
-    centres: FloatArray,
-    radii: FloatArray,
-    floor: float,
-    step: float,
-) -> FloatArray:
+def shortcut(points: FloatArray, discs: Discs, floor: float, step: float) -> FloatArray:
     """Step 4 of the module docstring: the polyline ``points`` (N, 2) with every vertex
     joined to the farthest later one whose segment keeps the clearance the polyline
-    had between them, capped at ``floor`` [m]; segments are checked every ``step`` [m]."""
+    had between them, capped at ``floor`` [m]; segments are checked every ``step`` [m].
+
+    The segments from a vertex are checked :data:`_BATCH` at a time in one query of
+    ``discs`` (the first that fails ends the vertex's search, as one by one)."""
     if len(points) <= 2:
         return points
-    own = surface_clearance(points, centres, radii)
+    own = discs.clearance(points)
     kept = [0]
     i = 0
     while i < len(points) - 1:
         j = i + 1
         need = min(floor, float(own[i]), float(own[j]))
         while j + 1 < len(points):
-            need_next = min(need, float(own[j + 1]))
-            if not _segment_clear(points[i], points[j + 1], centres, radii, need_next, step):
-                break
-            j += 1
-            need = need_next
+            ends = np.arange(j + 1, min(j + 1 + _BATCH, len(points)))
+            needs = np.minimum.accumulate(np.minimum(need, own[ends]))
+            clear = _segments_clear(points[i], points[ends], discs, step) >= needs
+            if clear.all():
+                j, need = int(ends[-1]), float(needs[-1])
+                continue
+            first = int(np.argmin(clear))  # the first segment that fails
+            if first:
+                j, need = int(ends[first - 1]), float(needs[first - 1])
+            break
         kept.append(j)
         i = j
     return points[kept]
 
 
-def _segment_clear(
-    a: FloatArray, b: FloatArray, centres: FloatArray, radii: FloatArray, need: float, step: float
-) -> bool:
-    n = max(2, math.ceil(float(np.hypot(*(b - a))) / step) + 1)
-    t = np.linspace(0.0, 1.0, n)[:, None]
-    seg = a[None, :] * (1.0 - t) + b[None, :] * t
-    near = np.hypot(centres[:, 0] - 0.5 * (a[0] + b[0]), centres[:, 1] - 0.5 * (a[1] + b[1]))
-    reach = 0.5 * float(np.hypot(*(b - a))) + need + radii.max(initial=0.0) + step
-    keep = near <= reach
-    return bool(surface_clearance(seg, centres[keep], radii[keep]).min(initial=np.inf) >= need)
+#: Segments :func:`shortcut` checks in one query.
+_BATCH = 16
+
+
+def _segments_clear(a: FloatArray, ends: FloatArray, discs: Discs, step: float) -> FloatArray:
+    """The least clearance [m] from ``discs`` over each segment from ``a`` to a row of
+    ``ends`` (E, 2), sampled every ``step`` [m] or closer (both ends included)."""
+    pieces = []
+    for b in ends:
+        n = max(2, math.ceil(float(np.hypot(*(b - a))) / step) + 1)
+        t = np.linspace(0.0, 1.0, n)[:, None]
+        pieces.append(a[None, :] * (1.0 - t) + b[None, :] * t)
+    starts = np.cumsum([0] + [len(q) for q in pieces[:-1]])
+    least: FloatArray = np.minimum.reduceat(discs.clearance(np.concatenate(pieces)), starts)
+    return least
 
 
 @dataclass(frozen=True)
@@ -372,15 +407,15 @@ def plan_route(
     found = False
     points = ends
     if len(radii):
-        grid = clearance_map(centres, radii, ends, params)
+        discs = Discs(centres, radii)
+        # past inflation + comfort every cell is free and costs the same (grid_path)
+        grid = clearance_map(discs, ends, params, inflation + params.comfort)
         cells = grid_path(grid, start, goal, inflation, params)
         if cells is not None:
             found = True
             path = np.array([grid.centre(i, j) for i, j in cells])
             points = np.vstack([ends[:1], path, ends[1:]])
-            points = shortcut(
-                points, centres, radii, inflation + params.comfort, 0.5 * params.resolution
-            )
+            points = shortcut(points, discs, inflation + params.comfort, 0.5 * params.resolution)
     else:
         found = True
     seg = np.hypot(*np.diff(points, axis=0).T)
