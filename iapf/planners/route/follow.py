@@ -29,7 +29,13 @@ The followers:
     which rolls out the footprint itself (the box, at each heading) and, when it
     overrides the command, keeps its direction of travel if it can
     (``keep_direction``): the moving goal lies ahead on the route, so a robot sent
-    backwards would only be led forward into the same override again.
+    backwards would only be led forward into the same override again; and it never
+    falls back on a command faster than the wanted one when a slower one is safe
+    (``no_faster``): the grid's nearest safe command to a slow turn can be a fast,
+    sharper one, safe if held, that carries the robot into clutter quicker than
+    the field asked. The roll-out is sampled every control period (``shield_step``):
+    at 4 rad/s a box corner 0.33 m out sweeps 13 cm in the still scenes' 0.1 s step,
+    about the diameter of a BARN cylinder.
 ``route-dwa``
     The dynamic window approach (:mod:`iapf.planners.dwa`, the footprint checked at each
     arc pose) with the moving goal as its heading target, the real goal's distance
@@ -75,6 +81,13 @@ class FollowParams:
     heading_gain: float = param(10.0, "1/s", "k_α of the polar law while following", gt=0)
     shield_horizon: float = param(
         0.6, "s", "Roll-out of route-iapf's shield (shorter than the still scenes' 1.5 s)", gt=0
+    )
+    shield_step: float = param(
+        0.05,
+        "s",
+        "Sample step of route-iapf's shield roll-out: BARN's control period (20 Hz), so the "
+        "first sample is the pose at the next command",
+        gt=0,
     )
     dwa_horizon: float = param(0.8, "s", "route-dwa's heading prediction (the aim is near)", gt=0)
 
@@ -297,7 +310,12 @@ def make_iapf(context: PlannerContext[FollowParams]) -> RouteIapfPlanner:
     field with a lookahead point of the route as its moving goal, and a collision shield."""
     params = context.params
     tracker = _tracker(context, RouteParams())
-    shield_params = ShieldParams(horizon=params.shield_horizon, keep_direction=True)
+    shield_params = ShieldParams(
+        horizon=params.shield_horizon,
+        step=params.shield_step,
+        keep_direction=True,
+        no_faster=True,
+    )
     shield = Shield(_motion(context), shield_params)
     return RouteIapfPlanner(tracker, _follow_controller(context), shield)
 
