@@ -257,30 +257,6 @@ def test_keep_direction_still_backs_off_when_nothing_forward_is_safe() -> None:
     assert _worst(pose, sent, view) >= 0.0
 
 
-def test_no_faster_slows_where_the_nearest_escape_speeds_up() -> None:
-    # Moving at 0.35 m/s, an obstacle ahead on the right; the wanted right turn runs
-    # into it, and the nearest safe command of the grid is a faster, sharper turn.
-    pose = Pose(0.0, 0.0, 0.0, v=0.35)
-    view = _view((0.35, -0.5, 0.14, 0.0, 0.0))
-    wanted = Command(0.38, -0.47)
-    assert _worst(pose, wanted, view) < ShieldParams().margin
-    nearest = Shield(MOTION).filter(pose, wanted, view)
-    slower = Shield(MOTION, ShieldParams(no_faster=True)).filter(pose, wanted, view)
-    assert nearest.v > wanted.v  # the nearest safe command speeds up ...
-    assert slower.v <= wanted.v  # ... the option takes a safe one no faster instead
-    assert _worst(pose, slower, view) >= ShieldParams().margin
-
-
-def test_no_faster_still_speeds_up_when_nothing_slower_is_safe() -> None:
-    # An obstacle closing from behind at 0.55 m/s: creeping on at 0.1 m/s is caught.
-    pose = Pose(0.0, 0.0, 0.0, v=0.2)
-    view = _view((-0.96, 0.05, 0.2, 0.55, 0.0))
-    wanted = Command(0.1, 0.0)
-    sent = Shield(MOTION, ShieldParams(no_faster=True)).filter(pose, wanted, view)
-    assert sent.v > wanted.v
-    assert _worst(pose, sent, view) >= ShieldParams().margin
-
-
 def test_a_step_of_the_control_period_sees_a_corner_the_still_scenes_step_misses() -> None:
     # The Jackal's box turning on the spot at its 4 rad/s limit: its front-left corner
     # (0.333 m out, at 40 degrees) cuts a small disc 12 degrees further round within

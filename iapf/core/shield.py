@@ -20,10 +20,7 @@ against the obstacles' predicted motion before it is sent:
    any of them is safe: a follower whose wanted command cuts a corner too close, and
    is sent backwards instead, asks again for the same corner once it has backed off,
    and is sent back again; turning on the spot or creeping forward round the corner
-   lets it through. With ``no_faster`` the nearest safe one is taken among those no
-   faster than the wanted one when any of them is safe: the nearest command of the
-   grid to a slow turn can be a faster, sharper turn that is safe if held and yet
-   brings the robot into clutter sooner than the planner asked.
+   lets it through.
 
 This is the admissible-velocity test of the dynamic window approach (Fox et al. 1997)
 used as a filter rather than as a planner: the field keeps choosing the route, and
@@ -59,9 +56,6 @@ class ShieldParams:
     reverse_speed: float = param(0.2, "m/s", "Fastest reverse the fallback grid offers", ge=0)
     keep_direction: bool = param(
         False, "1", "Fall back on a command travelling the wanted way when one is safe"
-    )
-    no_faster: bool = param(
-        False, "1", "Fall back on a command no faster than the wanted one when one is safe"
     )
 
 
@@ -250,10 +244,6 @@ class Shield:
             onward = safe & (v * wanted.v > 0.0)
             if onward.any():
                 safe = onward
-        if p.no_faster:
-            slower = safe & (np.abs(v) <= abs(wanted.v) + 1e-9)
-            if slower.any():
-                safe = slower
         away = np.hypot((v - wanted.v) / m.v_max, (w - wanted.omega) / m.omega_max)
         k = int(np.argmin(np.where(safe, away, np.inf)))
         return Command(float(v[k]), float(w[k]))

@@ -29,13 +29,10 @@ The followers:
     which rolls out the footprint itself (the box, at each heading) and, when it
     overrides the command, keeps its direction of travel if it can
     (``keep_direction``): the moving goal lies ahead on the route, so a robot sent
-    backwards would only be led forward into the same override again; and it never
-    falls back on a command faster than the wanted one when a slower one is safe
-    (``no_faster``): the grid's nearest safe command to a slow turn can be a fast,
-    sharper one, safe if held, that carries the robot into clutter quicker than
-    the field asked. The roll-out is sampled every control period (``shield_step``):
-    at 4 rad/s a box corner 0.33 m out sweeps 13 cm in the still scenes' 0.1 s step,
-    about the diameter of a BARN cylinder.
+    backwards would only be led forward into the same override again. The roll-out
+    is sampled every control period (``shield_step``): at 4 rad/s a box corner
+    0.33 m out sweeps 13 cm in the still scenes' 0.1 s step, about the diameter of a
+    BARN cylinder, so a contact between two samples went unseen.
 ``route-dwa``
     The dynamic window approach (:mod:`iapf.planners.dwa`, the footprint checked at each
     arc pose) with the moving goal as its heading target, the real goal's distance
@@ -314,7 +311,6 @@ def make_iapf(context: PlannerContext[FollowParams]) -> RouteIapfPlanner:
         horizon=params.shield_horizon,
         step=params.shield_step,
         keep_direction=True,
-        no_faster=True,
     )
     shield = Shield(_motion(context), shield_params)
     return RouteIapfPlanner(tracker, _follow_controller(context), shield)
