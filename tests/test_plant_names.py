@@ -1,20 +1,24 @@
-"""Nothing below the physics packages names them in a string.
+"""Nothing outside the physics packages names them in a string.
 
 The layer contracts (lint-imports) see imports, not a ``"module:attribute"`` string a
-registry would import later; this test reads every string literal below
-``iapf.physics`` (docstrings aside) for a name of either physics package.
+registry (or a worker's import of banner-printing libraries) would import later; this
+test reads every string literal of the package outside ``iapf.physics`` and
+``iapf.physics_mujoco`` (docstrings aside) for a name of either physics package. Their
+names live in the distribution's entry points (``pyproject.toml``).
 """
 
 from __future__ import annotations
 
 import ast
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 from iapf.sim.registry import ALL_PLANTS, PLANTS
 
 PACKAGE = Path(__file__).resolve().parents[1] / "iapf"
-BELOW_PHYSICS = ("core", "world", "sim")
+ENGINE_PACKAGES = ("physics", "physics_mujoco")
 ENGINE_PACKAGE = re.compile(r"\biapf\.physics(_mujoco)?\b")
 
 
@@ -45,14 +49,29 @@ def test_the_check_finds_a_plant_named_in_a_string() -> None:
     assert physics_strings('"""The iapf.physics package is above."""\n') == []
 
 
-def test_no_module_below_the_physics_packages_names_them() -> None:
+def test_no_module_outside_the_physics_packages_names_them() -> None:
     found = {
         str(path.relative_to(PACKAGE.parent)): hits
-        for layer in BELOW_PHYSICS
-        for path in sorted((PACKAGE / layer).rglob("*.py"))
-        if (hits := physics_strings(path.read_text(encoding="utf-8")))
+        for path in sorted(PACKAGE.rglob("*.py"))
+        if path.relative_to(PACKAGE).parts[0] not in ENGINE_PACKAGES
+        and (hits := physics_strings(path.read_text(encoding="utf-8")))
     }
     assert found == {}
+
+
+def test_a_worker_s_quiet_imports_are_the_plants_entry_points_read_without_importing() -> None:
+    code = (
+        "import sys\n"
+        "from iapf.batch.quiet import quiet_imports\n"
+        "print(','.join(quiet_imports()))\n"
+        "print(any(m in sys.modules for m in ('pybullet', 'mujoco', *quiet_imports())))\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    ).stdout.split()
+    targets = {PLANTS.entry(name).target.partition(":")[0] for name in ("bullet", "mujoco")}
+    assert set(out[0].split(",")) == targets
+    assert out[1] == "False"  # naming them imported none of them
 
 
 def test_the_physics_plants_are_the_distribution_s_entry_points() -> None:

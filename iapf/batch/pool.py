@@ -37,7 +37,7 @@ from dataclasses import dataclass, field
 from multiprocessing.connection import Connection, wait
 from typing import Any, TypeVar
 
-from iapf.batch.quiet import QUIET_IMPORTS, import_quietly
+from iapf.batch.quiet import import_quietly, quiet_imports
 
 T = TypeVar("T")
 
@@ -87,7 +87,7 @@ def _worker_main(conn: Connection, parent: int, preload: tuple[str, ...]) -> Non
     orphan_guard(parent)
     for module in preload:  # before "ready": imports do not count against a task's time
         importlib.import_module(module)
-    import_quietly(QUIET_IMPORTS)
+    import_quietly(quiet_imports())
     conn.send(_READY)
     while True:
         try:

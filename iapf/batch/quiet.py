@@ -5,12 +5,17 @@ from __future__ import annotations
 import contextlib
 import importlib
 import os
-from typing import Final
 
-#: Modules whose C libraries print a banner to stderr when first imported (PyBullet's
-#: "pybullet build time: ..."): a worker imports them before its first task with stderr
-#: closed, so the banner never lands in the progress bar. Absent ones are skipped.
-QUIET_IMPORTS: Final = ("iapf.physics.world",)
+from iapf.sim.registry import own_plant_modules
+
+
+def quiet_imports() -> tuple[str, ...]:
+    """Modules whose C libraries may print a banner to stderr when first imported
+    (PyBullet's "pybullet build time: ..."): the package's physics plants, as their
+    entry points name them (:func:`iapf.sim.registry.own_plant_modules`). A worker
+    imports them before its first task with stderr closed, so no banner lands in the
+    progress bar; absent ones are skipped."""
+    return own_plant_modules()
 
 
 def import_quietly(modules: tuple[str, ...]) -> None:

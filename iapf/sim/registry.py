@@ -144,13 +144,22 @@ def _discover(group: str, path: tuple[str, ...] | None) -> tuple[Entry, ...]:
 OWN_DISTRIBUTION: Final = "iapf"
 
 
-def _own_plants() -> tuple[str, ...]:
-    own = [
-        e.name
+def _own_plant_entries() -> list[Entry]:
+    return [
+        e
         for e in _discover(PLANT_GROUP, None)
         if e.origin.startswith(f"distribution {OWN_DISTRIBUTION} ")
     ]
-    return (*BUILTIN_PLANTS, *sorted(own))
+
+
+def _own_plants() -> tuple[str, ...]:
+    return (*BUILTIN_PLANTS, *sorted(e.name for e in _own_plant_entries()))
+
+
+def own_plant_modules() -> tuple[str, ...]:
+    """The modules of the package's own plant entry points (its physics plants), sorted,
+    read from the distribution's metadata: nothing is imported."""
+    return tuple(sorted({e.target.partition(":")[0] for e in _own_plant_entries()}))
 
 
 #: Every plant of the package, the ideal first (``evaluate``'s and ``barn``'s default).
