@@ -182,7 +182,7 @@ def test_a_result_reads_every_field_from_its_record() -> None:
     zeros = np.zeros(2)
     samples = Trajectory(zeros, zeros, zeros, zeros, zeros, zeros, np.zeros((2, 0, 2)))
     record = _record(reason="stuck", extras=(("slip_peak_mps", 0.5), ("note", "x"), ("n", 3)))
-    result = RunResult.from_record(record, samples)
+    result = RunResult(record, samples)
     assert result.record is record
     assert (result.scenario, result.planner, result.plant) == ("S", "iapf", "kinematic")
     assert result.reason is Reason.STUCK
@@ -191,4 +191,4 @@ def test_a_result_reads_every_field_from_its_record() -> None:
     assert result.metrics is record.metrics
     assert result.extras == {"slip_peak_mps": 0.5, "n": 3.0}  # the numeric extras only
     with pytest.raises(ValueError, match="S/iapf/kinematic: the run failed"):
-        RunResult.from_record(_record(status="failed", metrics=None), samples)
+        RunResult(_record(status="failed", metrics=None), samples)

@@ -179,7 +179,7 @@ def _result(store: RunStore, spec: RunSpec) -> RunResult | None:
         return None
     a = store.load_trajectory(spec.run_hash)
     traj = Trajectory(a["t"], a["x"], a["y"], a["theta"], a["v"], a["omega"], a["obstacles"])
-    return RunResult.from_record(record, traj)
+    return RunResult(record, traj)
 
 
 def _animations(

@@ -223,9 +223,7 @@ def evaluate(
             by_hash = {r.run_hash: r for r in store.records(hashes)}
             records = [by_hash[h] for h in hashes]
             results = {
-                h: RunResult.from_record(by_hash[h], _trajectory(store, h))
-                for h in by_hash
-                if by_hash[h].done
+                h: RunResult(by_hash[h], _trajectory(store, h)) for h in by_hash if by_hash[h].done
             }
             verdicts = judge_evaluation(TwinJudge(store, specs, records), records, label)
     finally:

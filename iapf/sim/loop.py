@@ -91,11 +91,6 @@ class RunResult:
             r = self.record
             raise ValueError(f"{r.scenario}/{r.planner}/{r.plant}: the run failed")
 
-    @classmethod
-    def from_record(cls, record: RunRecord, trajectory: Trajectory) -> RunResult:
-        """A stored (done) run with its samples read back, for figures."""
-        return cls(record, trajectory)
-
     @property
     def scenario(self) -> str:
         """Name of the scenario."""
