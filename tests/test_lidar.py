@@ -251,3 +251,50 @@ def test_a_bullet_ray_is_cut_only_where_nothing_lies_beyond(
             & (early[crosses, 1] > bounds[1])
             & (early[crosses, 1] < bounds[3])
         ).all()
+
+
+def test_a_bullet_scan_cast_short_first_finds_what_a_full_cast_finds() -> None:
+    """Along a walk through BARN world 0 (steps, turns, and a jump that leaves the
+    previous scan's ranges far wrong), each scan of one laser, whose beams are first
+    cast only as far as the previous scan suggests, finds the same first hits as a
+    fresh laser casting every beam its full length; the walk makes some beams miss
+    within their first cut and be cast again."""
+    import dataclasses
+
+    from iapf.physics.lidar import BulletLaser
+    from iapf.world.lidar import LidarModel
+
+    scenario = barn_scenario(BARN, 0, "jackal")
+    exact = dataclasses.replace(scenario.lidar, noise=0.0)
+    plant = make_plant("bullet")
+    try:
+        plant.reset(scenario)
+        world = plant.world  # type: ignore[attr-defined]
+        walker = BulletLaser(world, scenario, LidarModel(exact, scenario.robot))
+        casts = 0
+        cast = walker._cast
+
+        def counted(*args: np.ndarray) -> np.ndarray:
+            nonlocal casts
+            casts += 1
+            return cast(*args)
+
+        walker._cast = counted  # type: ignore[method-assign,assignment]
+        x0, y0, theta0 = scenario.start.x, scenario.start.y, scenario.start.theta
+        poses = [(x0, y0 + 0.1 * k, theta0 + 0.15 * k) for k in range(8)]
+        poses += [(x0 + 0.5, y0 + 2.0, theta0 - 1.0), (x0 - 0.4, y0 + 1.0, theta0 + 2.5)]
+        for k, pose in enumerate(poses):
+            walked = walker.scan(pose, 0.05 * k)
+            fresh = BulletLaser(world, scenario, LidarModel(exact, scenario.robot))
+            try:
+                full = fresh.scan(pose, 0.05 * k)
+            finally:
+                fresh.close()
+            assert np.array_equal(np.isinf(walked.ranges), np.isinf(full.ranges)), k
+            hit = np.isfinite(full.ranges)
+            assert hit.sum() > 50
+            np.testing.assert_allclose(walked.ranges[hit], full.ranges[hit], rtol=0, atol=1e-9)
+        walker.close()
+    finally:
+        plant.close()
+    assert casts > len(poses)  # some scans cast beams a second time

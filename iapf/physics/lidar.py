@@ -20,11 +20,19 @@ run from the physics client's world:
 - no ground and no robot: the beams are level above the ground, and the mount is
   checked to lie above the robot's own chassis and wheels (``RobotSpec``).
 
-Each ray ends where it leaves the box that holds every static cylinder (when nothing
-moves), not at the laser's full range: nothing lies beyond that box to hit, and
-Bullet's walk of the mesh's bounding volume tree visits every node a ray's whole
-length crosses, so a ray cut to the 5 m of a BARN world costs less than one of 10 m.
-A hit's distance is its fraction of the ray cast, times that ray's length.
+Each ray is cast no farther than it need be: Bullet's walk of the mesh's bounding
+volume tree visits every node along a ray's whole length, hits or not, so a short ray
+costs less than a long one.
+
+- A ray ends where it leaves the box that holds every static cylinder (when nothing
+  moves), not at the laser's full range: nothing lies beyond that box to hit.
+- From the second scan on, each beam is first cast only as far as the beam pointing
+  the same way in the previous scan reached, plus how far the sensor has moved since,
+  plus :data:`RECAST_MARGIN`. A beam that hits within that length has found its first
+  hit (whatever lies nearer is within it too); a beam that does not is cast again to
+  its full length. So the first cut decides only the cost, never what is found: the
+  same surfaces as one full-length cast, each distance its fraction of the ray cast
+  times that ray's length.
 """
 
 from __future__ import annotations
@@ -42,6 +50,10 @@ from iapf.world.scenario import Obstacle, Scenario
 #: Farthest a prism's face lies inside its cylinder's circle [m] (0.1 mm, against the
 #: laser's 20 mm noise).
 FACET_TOLERANCE = 1e-4
+#: Added to a beam's expected range before its first, shortened cast [m] (module
+#: docstring): about the length a BARN cylinder's side spans across a beam; a smaller
+#: margin casts more beams twice, a larger one casts the first ones longer.
+RECAST_MARGIN = 0.1
 
 
 class BulletLaser:
@@ -82,6 +94,8 @@ class BulletLaser:
             radii = np.array([o.radius for o in still], dtype=float)[:, None] + 0.01
             self._bounds = np.concatenate([(centres - radii).min(0), (centres + radii).max(0)])
         self._follow: list[tuple[int, int]] = []
+        # The previous scan's sensor pose and first-hit distances [m] (inf: a miss).
+        self._previous: tuple[tuple[float, float, float], NDArray[np.float64]] | None = None
         for body, k in world.moving:
             o = scenario.obstacles[k]
             shape = p.createCollisionShape(
@@ -94,7 +108,8 @@ class BulletLaser:
         """What the laser reports with the robot's base at ``pose`` (x [m], y [m], θ [rad]).
 
         The beams leave the focal point ``lidar.height`` above the ground, level; the
-        first surface each one meets ends it (the hit fraction times ``range_max``).
+        first surface each one meets ends it (module docstring: each beam cast no farther
+        than it need be).
         """
         for body, mirror in self._follow:
             where, turn = p.getBasePositionAndOrientation(body, physicsClientId=self._physics)
@@ -105,13 +120,43 @@ class BulletLaser:
         dirs = lidar.directions(origin[2])
         start = np.array([origin[0], origin[1], lidar.height])
         length = ray_lengths(start[:2], dirs, reach, self._bounds)
+        first = np.minimum(length, self._expected(origin))
+        found = self._cast(start, dirs, first)
+        again = np.flatnonzero(np.isinf(found) & (first < length))
+        if len(again):
+            found[again] = self._cast(start, dirs[again], length[again])
+        self._previous = (origin, found)
+        return lidar.finish(found, stamp, origin)
+
+    def _cast(
+        self, start: NDArray[np.float64], dirs: NDArray[np.float64], length: NDArray[np.float64]
+    ) -> NDArray[np.float64]:
+        """First-hit distance [m] (inf: none) of each ray from ``start`` (x, y, z) [m]
+        along ``dirs`` (N, 2), cast ``length`` (N,) [m] in one ``rayTestBatch``."""
         ends = np.empty((dirs.shape[0], 3))
         ends[:, :2] = start[:2] + length[:, None] * dirs
-        ends[:, 2] = lidar.height
+        ends[:, 2] = start[2]
         # Arrays, not lists: PyBullet reads an array's rows faster than a list's.
         starts = np.broadcast_to(start, ends.shape)
         results = p.rayTestBatch(starts, ends, physicsClientId=self.client)
-        return lidar.finish(_distances(results, length), stamp, origin)
+        return _distances(results, length)
+
+    def _expected(self, origin: tuple[float, float, float]) -> NDArray[np.float64]:
+        """How far each beam is first cast from the sensor at ``origin`` [m]: what the
+        previous scan's beam pointing the same way reached, plus the sensor's move and
+        :data:`RECAST_MARGIN` (inf where that beam missed, looked elsewhere, or there
+        was no previous scan)."""
+        angles = self.lidar.angles
+        out = np.full(len(angles), np.inf)
+        if self._previous is None:
+            return out
+        (px, py, pyaw), before = self._previous
+        turn = (origin[2] - pyaw + math.pi) % (2.0 * math.pi) - math.pi
+        j = np.rint((angles + turn - angles[0]) / self.lidar.params.resolution).astype(np.intp)
+        same = (j >= 0) & (j < len(angles))
+        moved = math.hypot(origin[0] - px, origin[1] - py)
+        out[same] = before[j[same]] + moved + RECAST_MARGIN
+        return out
 
     def close(self) -> None:
         """Disconnect the laser's client."""
