@@ -246,7 +246,8 @@ def shortcut(points: FloatArray, discs: Discs, floor: float, step: float) -> Flo
     ``discs`` (the first that fails ends the vertex's search, as one by one)."""
     if len(points) <= 2:
         return points
-    own = discs.clearance(points)
+    # Every clearance is compared with at most ``floor``: past it, none need be exact.
+    own = discs.clearance(points, floor)
     kept = [0]
     i = 0
     while i < len(points) - 1:
@@ -255,7 +256,7 @@ def shortcut(points: FloatArray, discs: Discs, floor: float, step: float) -> Flo
         while j + 1 < len(points):
             ends = np.arange(j + 1, min(j + 1 + _BATCH, len(points)))
             needs = np.minimum.accumulate(np.minimum(need, own[ends]))
-            clear = _segments_clear(points[i], points[ends], discs, step) >= needs
+            clear = _segments_clear(points[i], points[ends], discs, step, floor) >= needs
             if clear.all():
                 j, need = int(ends[-1]), float(needs[-1])
                 continue
@@ -272,16 +273,21 @@ def shortcut(points: FloatArray, discs: Discs, floor: float, step: float) -> Flo
 _BATCH = 16
 
 
-def _segments_clear(a: FloatArray, ends: FloatArray, discs: Discs, step: float) -> FloatArray:
+def _segments_clear(
+    a: FloatArray, ends: FloatArray, discs: Discs, step: float, cap: float = math.inf
+) -> FloatArray:
     """The least clearance [m] from ``discs`` over each segment from ``a`` to a row of
-    ``ends`` (E, 2), sampled every ``step`` [m] or closer (both ends included)."""
-    pieces = []
-    for b in ends:
-        n = max(2, math.ceil(float(np.hypot(*(b - a))) / step) + 1)
-        t = np.linspace(0.0, 1.0, n)[:, None]
-        pieces.append(a[None, :] * (1.0 - t) + b[None, :] * t)
-    starts = np.cumsum([0] + [len(q) for q in pieces[:-1]])
-    least: FloatArray = np.minimum.reduceat(discs.clearance(np.concatenate(pieces)), starts)
+    ``ends`` (E, 2), sampled every ``step`` [m] or closer (both ends included); one past
+    ``cap`` [m] may read inf (:meth:`Discs.clearance`)."""
+    # Segment k takes n_k samples at t = i / (n_k - 1), i = 0 .. n_k - 1 (t = 1 last),
+    # as np.linspace(0, 1, n_k) spaces them, all segments in one array.
+    n = np.maximum(2, np.ceil(np.hypot(*(ends - a).T) / step).astype(np.intp) + 1)
+    starts = np.cumsum(n) - n
+    i = np.arange(int(n.sum())) - np.repeat(starts, n)
+    t = (i * np.repeat(1.0 / (n - 1), n))[:, None]
+    t[starts + n - 1] = 1.0
+    points = a[None, :] * (1.0 - t) + np.repeat(ends, n, axis=0) * t
+    least: FloatArray = np.minimum.reduceat(discs.clearance(points, cap), starts)
     return least
 
 
