@@ -63,32 +63,46 @@ class ScanMap:
     A cell is occupied once ``hits`` returns have fallen in it (a lone noisy return
     does not mark it). Cells are never cleared: the map suits static scenes (a moving
     obstacle leaves its trail in it).
+
+    The returns each cell has had are kept as two arrays, every cell hit so far by its
+    key (one integer per cell, row-major over a 2^31-wide band) in increasing order and
+    its count, so that a scan is taken in with a few array operations, not one step per
+    cell.
     """
 
     def __init__(self, params: MapParams) -> None:
         self.params = params
-        self._counts: dict[tuple[int, int], int] = {}
+        self._keys = np.zeros(0, dtype=np.int64)
+        self._counts = np.zeros(0, dtype=np.int64)
         self.occupied: set[tuple[int, int]] = set()
         self._circles: dict[tuple[int, int], Obstacle] = {}  # made once per cell
 
     def add(self, scan: Scan) -> list[tuple[int, int]]:
-        """Take in a scan's returns; the cells newly occupied."""
+        """Take in a scan's returns; the cells newly occupied (in increasing key order)."""
         pts = scan.points()
         if not len(pts):
             return []
         ij = np.floor(pts / self.params.cell).astype(np.int64)
-        # One integer per cell (row-major over a 2^31-wide band) for a 1-D unique.
         keys, counts = np.unique((ij[:, 0] << 32) + ij[:, 1], return_counts=True)
-        new: list[tuple[int, int]] = []
+        at = np.searchsorted(self._keys, keys)
+        known = at < len(self._keys)
+        known[known] = self._keys[at[known]] == keys[known]
+        before = np.zeros(len(keys), dtype=np.int64)
+        before[known] = self._counts[at[known]]
+        total = before + counts
+        self._counts[at[known]] = total[known]
+        fresh = ~known
+        if fresh.any():
+            self._keys = np.insert(self._keys, at[fresh], keys[fresh])
+            self._counts = np.insert(self._counts, at[fresh], total[fresh])
+        # Counts only grow: a cell is newly occupied when its count reaches ``hits``.
         need = self.params.hits
-        tally, occupied = self._counts, self.occupied
-        for key, n in zip(keys.tolist(), counts.tolist(), strict=True):
-            cell = (key >> 32, ((key + (1 << 31)) & 0xFFFFFFFF) - (1 << 31))
-            total = tally.get(cell, 0) + n
-            tally[cell] = total
-            if total >= need and cell not in occupied:
-                occupied.add(cell)
-                new.append(cell)
+        now = keys[(before < need) & (total >= need)]
+        if not len(now):
+            return []
+        high = 1 << 31
+        new = list(zip((now >> 32).tolist(), (((now + high) & 0xFFFFFFFF) - high).tolist()))
+        self.occupied.update(new)
         return new
 
     def discs(

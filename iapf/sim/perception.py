@@ -89,11 +89,8 @@ def _clustered(
     """The returns as world points (M, 2) [m] in beam order, and where each cluster
     starts and ends in them (a break wherever a beam between two returns missed, or
     two adjacent returns lie more than ``gap`` apart)."""
-    beam = np.flatnonzero(np.isfinite(scan.ranges))
-    x, y, yaw = scan.origin
-    a = scan.angles[beam] + yaw
-    r = scan.ranges[beam]
-    pts = np.stack([x + r * np.cos(a), y + r * np.sin(a)], axis=-1)
+    beam = scan.returns
+    pts = scan.points()
     step = np.hypot(*np.diff(pts, axis=0).T)
     breaks = (np.diff(beam) > 1) | (step > gap)
     starts = np.flatnonzero(np.concatenate([[len(beam) > 0], breaks]))
@@ -174,7 +171,7 @@ def detections(
     fitted = np.zeros(len(starts), dtype=bool)
     # A cluster cut by the border of the field of view is not fitted: its arc ends
     # where the laser stops looking, not where the obstacle does.
-    beam = np.flatnonzero(np.isfinite(scan.ranges))
+    beam = scan.returns
     cut = np.zeros(len(starts), dtype=bool)
     if len(starts):
         cut = (beam[starts] == 0) | (beam[ends - 1] == len(scan.ranges) - 1)
@@ -343,9 +340,9 @@ class Tracker:
         self._history = np.concatenate([self._history[keep], history])
         self._head = np.concatenate([self._head[keep], np.ones(len(fresh), dtype=np.intp)])
         return ObstacleView(
-            tuple((x, y) for x, y in self.centres.tolist()),
+            tuple(map(tuple, self.centres.tolist())),
             tuple(self.radii.tolist()),
-            tuple((vx, vy) for vx, vy in self.velocities.tolist()),
+            tuple(map(tuple, self.velocities.tolist())),
         )
 
     def _absorb(

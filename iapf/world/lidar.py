@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -84,6 +85,9 @@ class Scan:
         Simulation time of the scan [s].
     origin
         The sensor's pose in the world when it scanned: x [m], y [m], yaw [rad].
+
+    A scan is not changed once made: what is derived from it (:attr:`returns`,
+    :meth:`points`) is computed on first use and kept, read-only.
     """
 
     angles: NDArray[np.float64]
@@ -91,13 +95,27 @@ class Scan:
     stamp: float
     origin: tuple[float, float, float]
 
-    def points(self) -> NDArray[np.float64]:
-        """World positions of the finite returns [m], shape (M, 2), in beam order."""
-        hit = np.isfinite(self.ranges)
+    @cached_property
+    def returns(self) -> NDArray[np.intp]:
+        """Indices of the beams that returned (finite range), increasing, shape (M,)."""
+        beams = np.flatnonzero(np.isfinite(self.ranges))
+        beams.flags.writeable = False
+        return beams
+
+    @cached_property
+    def _points(self) -> NDArray[np.float64]:
+        beams = self.returns
         x, y, yaw = self.origin
-        a = self.angles[hit] + yaw
-        r = self.ranges[hit]
-        return np.stack([x + r * np.cos(a), y + r * np.sin(a)], axis=-1)
+        a = self.angles[beams] + yaw
+        r = self.ranges[beams]
+        pts = np.stack([x + r * np.cos(a), y + r * np.sin(a)], axis=-1)
+        pts.flags.writeable = False
+        return pts
+
+    def points(self) -> NDArray[np.float64]:
+        """World positions of the finite returns [m], shape (M, 2), in beam order
+        (read-only: the same array on every call)."""
+        return self._points
 
 
 class LidarModel:
