@@ -8,12 +8,15 @@ from typing import Any
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from iapf.core.control import Command
-from iapf.sim.laser_sight import LaserSight
+from iapf.sim.laser_sight import LaserSight, MapParams, ScanMap
 from iapf.sim.loop import simulate
-from iapf.sim.perception import PerceptionParams, Tracker, circles
+from iapf.sim.perception import PerceptionParams, Tracker, _first_of, circles
 from iapf.sim.plant import KinematicPlant
+from iapf.world.lidar import Scan
 from iapf.world.scenario import Scenario, load_scenario, scenario_from_mapping
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -225,3 +228,37 @@ def test_a_wall_of_touching_cylinders_is_not_fitted_as_a_circle_over_free_ground
     lone.reset(_scene([{"centre": [3.0, 0.0], "radius": 0.5}]))
     _, radii, trusted = detections(lone.scan(), PerceptionParams())
     assert trusted.sum() == 1
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.integers(0, 9), max_size=40))
+def test_first_of_flags_each_value_s_first_entry(ends: list[int]) -> None:
+    flags = _first_of(np.asarray(ends, dtype=np.intp), 10)
+    assert flags.tolist() == [ends.index(e) == k for k, e in enumerate(ends)]
+
+
+def _scan_at(points: list[tuple[float, float]]) -> Scan:
+    """A scan from the origin whose returns fall on ``points`` (one beam each)."""
+    xy = np.asarray(points, dtype=float).reshape(-1, 2)
+    return Scan(np.arctan2(xy[:, 1], xy[:, 0]), np.hypot(xy[:, 0], xy[:, 1]), 0.0, (0, 0, 0))
+
+
+def test_a_cell_is_occupied_once_at_its_second_return_and_in_key_order() -> None:
+    grid = ScanMap(MapParams(cell=1.0, hits=2))
+    assert grid.add(_scan_at([(2.5, 0.5), (0.5, 3.5), (-1.5, 2.5)])) == []
+    # The second return in (2, 0) and in (-2, 2) occupies them; (5, 5) has one.
+    new = grid.add(_scan_at([(2.4, 0.6), (5.5, 5.5), (-1.6, 2.4)]))
+    assert new == [(-2, 2), (2, 0)]
+    assert grid.add(_scan_at([(2.5, 0.5), (5.5, 5.6)])) == [(5, 5)]
+    assert grid.occupied == {(-2, 2), (2, 0), (5, 5)}
+    assert grid.add(_scan_at([(0.5, 3.5), (0.6, 3.4)])) == [(0, 3)]
+    assert grid.add(_scan_at([])) == []
+
+
+def test_a_scan_s_points_are_computed_once_and_cannot_be_changed() -> None:
+    scan = _scan_at([(1.0, 2.0), (3.0, -1.0)])
+    pts = scan.points()
+    assert scan.points() is pts
+    assert pts.ravel().tolist() == pytest.approx([1.0, 2.0, 3.0, -1.0])
+    with pytest.raises(ValueError, match="read-only"):
+        pts[0, 0] = 5.0

@@ -83,9 +83,11 @@ class ScanMap:
         if not len(pts):
             return []
         ij = np.floor(pts / self.params.cell).astype(np.int64)
-        keys, counts = np.unique((ij[:, 0] << 32) + ij[:, 1], return_counts=True)
-        at = np.searchsorted(self._keys, keys)
-        known = at < len(self._keys)
+        unique = np.unique((ij[:, 0] << 32) + ij[:, 1], return_counts=True)
+        keys: NDArray[np.int64] = unique[0]
+        counts: NDArray[np.intp] = unique[1]
+        at: NDArray[np.intp] = np.searchsorted(self._keys, keys)
+        known: NDArray[np.bool_] = at < len(self._keys)
         known[known] = self._keys[at[known]] == keys[known]
         before = np.zeros(len(keys), dtype=np.int64)
         before[known] = self._counts[at[known]]
@@ -101,7 +103,8 @@ class ScanMap:
         if not len(now):
             return []
         high = 1 << 31
-        new = list(zip((now >> 32).tolist(), (((now + high) & 0xFFFFFFFF) - high).tolist()))
+        rows, cols = (now >> 32).tolist(), (((now + high) & 0xFFFFFFFF) - high).tolist()
+        new = list(zip(rows, cols, strict=True))
         self.occupied.update(new)
         return new
 

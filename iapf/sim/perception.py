@@ -38,6 +38,7 @@ rides on the real robot); with odometry the planner's own pose may drift from it
 from __future__ import annotations
 
 import math
+from typing import cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -122,14 +123,14 @@ def _fits(
     mean = np.add.reduceat(group, first, axis=0) / sizes[:, None]
     u, v = (group - np.repeat(mean, sizes, axis=0)).T
     w = u * u + v * v
-    one = np.ones_like(u)
-    cols = (u, v, one)
-    gram = np.empty((len(sizes), 3, 3))
-    rhs = np.empty((len(sizes), 3))
-    for i in range(3):
-        rhs[:, i] = np.add.reduceat(cols[i] * w, first)
-        for j in range(i, 3):
-            gram[:, i, j] = gram[:, j, i] = np.add.reduceat(cols[i] * cols[j], first)
+    # The sums of the products of (u, v, 1) with each other and with w, in one pass.
+    sums = np.add.reduceat(
+        np.stack([u * u, u * v, u, v * v, v, np.ones_like(u), u * w, v * w, w], axis=-1),
+        first,
+        axis=0,
+    )
+    gram = sums[:, [0, 1, 2, 1, 3, 4, 2, 4, 5]].reshape(-1, 3, 3)
+    rhs = sums[:, 6:]
     good = np.abs(np.linalg.det(gram)) > 1e-18
     sol = np.zeros_like(rhs)
     if good.any():
@@ -218,8 +219,10 @@ def _pieces(
     along = np.cumsum(step)
     along -= np.repeat(along[first], sizes)
     piece = np.floor(along / (2.0 * params.piece_radius)).astype(np.int64)
-    key = cluster.astype(np.int64) * (int(piece.max()) + 1) + piece
-    _, label = np.unique(key, return_inverse=True)
+    # The runs in order: the distance along grows within a cluster, so each run is a
+    # stretch of consecutive returns and its label the count of run starts before it.
+    start = (cluster[1:] != cluster[:-1]) | (piece[1:] != piece[:-1])
+    label = np.concatenate([[0], np.cumsum(start)])
     count = np.bincount(label).astype(float)
     centre = np.stack(
         [np.bincount(label, group[:, 0]) / count, np.bincount(label, group[:, 1]) / count],
@@ -265,6 +268,20 @@ def _pairs_within(
     apart: their indices and distances [m] (through k-d trees, not the N x M table)."""
     found = cKDTree(a).sparse_distance_matrix(cKDTree(b), gate, output_type="ndarray")
     return found["i"].astype(np.intp), found["j"].astype(np.intp), found["v"]
+
+
+def _pairs(rows: NDArray[np.float64]) -> tuple[tuple[float, float], ...]:
+    """The rows of an (N, 2) array as pairs of floats."""
+    return cast("tuple[tuple[float, float], ...]", tuple(map(tuple, rows.tolist())))
+
+
+def _first_of(ends: NDArray[np.intp], n: int) -> NDArray[np.bool_]:
+    """Whether each entry of ``ends`` (integers in ``[0, n)``) is its value's first."""
+    at = np.arange(len(ends))
+    first = np.full(n, len(ends))
+    np.minimum.at(first, ends, at)
+    flags: NDArray[np.bool_] = first[ends] == at
+    return flags
 
 
 class Tracker:
@@ -314,11 +331,7 @@ class Tracker:
                     if not len(ii):
                         break
                 rounds += 1
-                both = np.zeros(len(ii), dtype=bool)
-                both[np.unique(ii, return_index=True)[1]] = True
-                first_det = np.zeros(len(ii), dtype=bool)
-                first_det[np.unique(jj, return_index=True)[1]] = True
-                both &= first_det
+                both = _first_of(ii, n_tracks) & _first_of(jj, n_det)
                 matched_track[ii[both]] = True
                 matched_det[jj[both]] = True
                 moved.extend(zip(ii[both].tolist(), jj[both].tolist(), strict=True))
@@ -340,9 +353,7 @@ class Tracker:
         self._history = np.concatenate([self._history[keep], history])
         self._head = np.concatenate([self._head[keep], np.ones(len(fresh), dtype=np.intp)])
         return ObstacleView(
-            tuple(map(tuple, self.centres.tolist())),
-            tuple(self.radii.tolist()),
-            tuple(map(tuple, self.velocities.tolist())),
+            _pairs(self.centres), tuple(self.radii.tolist()), _pairs(self.velocities)
         )
 
     def _absorb(
