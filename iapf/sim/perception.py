@@ -38,7 +38,6 @@ rides on the real robot); with odometry the planner's own pose may drift from it
 from __future__ import annotations
 
 import math
-from typing import cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -90,13 +89,21 @@ def _clustered(
     """The returns as world points (M, 2) [m] in beam order, and where each cluster
     starts and ends in them (a break wherever a beam between two returns missed, or
     two adjacent returns lie more than ``gap`` apart)."""
+    pts, _, starts, ends = _split(scan, gap)
+    return pts, starts, ends
+
+
+def _split(
+    scan: Scan, gap: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.intp], NDArray[np.intp]]:
+    """:func:`_clustered`, with the distance from each return to the next (M - 1,) [m]."""
     beam = scan.returns
     pts = scan.points()
     step = np.hypot(*np.diff(pts, axis=0).T)
     breaks = (np.diff(beam) > 1) | (step > gap)
     starts = np.flatnonzero(np.concatenate([[len(beam) > 0], breaks]))
     ends = np.concatenate([starts[1:], [len(beam)]]).astype(np.intp)
-    return pts, starts, ends
+    return pts, step, starts, ends
 
 
 def _ranges(starts: NDArray[np.intp], sizes: NDArray[np.intp]) -> NDArray[np.intp]:
@@ -163,9 +170,9 @@ def detections(
     shorter arc pins no radius down); the covering pieces of all other clusters are
     made at once, vectorised.
     """
-    pts, starts, ends = _clustered(scan, params.gap)
-    cs: list[tuple[float, float]] = []
-    rs: list[float] = []
+    pts, step, starts, ends = _split(scan, params.gap)
+    centres: list[NDArray[np.float64]] = [np.zeros((0, 2))]
+    radii: list[NDArray[np.float64]] = [np.zeros(0)]
     sensor = np.asarray(scan.origin[:2])
     last = np.maximum(ends - 1, starts)
     span = np.hypot(*(pts[last] - pts[starts]).T) if len(starts) else np.zeros(0)
@@ -180,56 +187,65 @@ def detections(
     tried = np.flatnonzero(whole)
     if len(tried):
         centre, size, good = _fits(pts, starts[tried], ends[tried])
-        for n, k in enumerate(tried.tolist()):
+        # The bounds of radius and residual first, for all at once (as _trusted has them).
+        r, resid = size[:, 0], size[:, 1]
+        good &= (params.fit_min_radius <= r) & (r <= params.fit_max_radius)
+        good &= resid <= params.fit_residual
+        kept: list[int] = []
+        for n in np.flatnonzero(good).tolist():
+            k = int(tried[n])
             seen = pts[starts[k] : ends[k]]
-            if (
-                good[n]
-                and _trusted(centre[n], size[n], seen, sensor, params)
-                and not _seen_through(centre[n], float(size[n, 0]), scan, params.gap)
+            if _trusted(centre[n], size[n], seen, sensor, params) and not _seen_through(
+                centre[n], float(size[n, 0]), scan, params.gap
             ):
-                cs.append((float(centre[n, 0]), float(centre[n, 1])))
-                rs.append(float(size[n, 0]))
+                kept.append(n)
                 fitted[k] = True
-    fits = len(rs)
+        centres.append(centre[kept])
+        radii.append(size[kept, 0])
+    fits = sum(map(len, radii))
     rest = ~fitted
     if rest.any():
-        pc, pr = _pieces(pts, starts[rest], ends[rest], params)
-        cs.extend(map(tuple, pc.tolist()))
-        rs.extend(pr.tolist())
-    trusted = np.arange(len(rs)) < fits
-    return np.asarray(cs, dtype=float).reshape(-1, 2), np.asarray(rs, dtype=float), trusted
+        pc, pr = _pieces(pts, step, starts[rest], ends[rest], params)
+        centres.append(pc)
+        radii.append(pr)
+    radius = np.concatenate(radii)
+    return np.concatenate(centres), radius, np.arange(len(radius)) < fits
 
 
 def _pieces(
     pts: NDArray[np.float64],
+    step: NDArray[np.float64],
     starts: NDArray[np.intp],
     ends: NDArray[np.intp],
     params: PerceptionParams,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Each cluster ``pts[starts[k]:ends[k]]`` cut into runs of at most ``2 piece_radius``
-    along it; each run's mean and the distance to its farthest return plus ``margin``
-    (in cluster order, then along each cluster)."""
+    along it (``step``: the distance from each point to the next); each run's mean and
+    the distance to its farthest return plus ``margin`` (in cluster order, then along
+    each cluster)."""
     sizes = ends - starts
     cluster = np.repeat(np.arange(len(starts)), sizes)
     index = _ranges(starts, sizes)
     group = pts[index]
-    step = np.concatenate([[0.0], np.hypot(*np.diff(group, axis=0).T)])
+    # The distance from the previous return; each cluster's distance along starts at
+    # its first return.
+    back = np.concatenate([[0.0], step])[index]
     first = np.cumsum(sizes) - sizes
-    step[first] = 0.0  # each cluster's distance along starts at its first return
-    along = np.cumsum(step)
+    back[first] = 0.0
+    along = np.cumsum(back)
     along -= np.repeat(along[first], sizes)
     piece = np.floor(along / (2.0 * params.piece_radius)).astype(np.int64)
     # The runs in order: the distance along grows within a cluster, so each run is a
     # stretch of consecutive returns and its label the count of run starts before it.
-    start = (cluster[1:] != cluster[:-1]) | (piece[1:] != piece[:-1])
-    label = np.concatenate([[0], np.cumsum(start)])
+    start0 = np.concatenate([[True], (cluster[1:] != cluster[:-1]) | (piece[1:] != piece[:-1])])
+    label = np.cumsum(start0) - 1
     count = np.bincount(label).astype(float)
     centre = np.stack(
         [np.bincount(label, group[:, 0]) / count, np.bincount(label, group[:, 1]) / count],
         axis=-1,
     )
-    reach = np.zeros(len(count))
-    np.maximum.at(reach, label, np.hypot(*(group - centre[label]).T))
+    # Each run's farthest return (its returns are consecutive).
+    reach = np.maximum.reduceat(np.hypot(*(group - centre[label]).T), np.flatnonzero(start0))
     return centre, reach + params.margin
 
 
@@ -270,9 +286,54 @@ def _pairs_within(
     return found["i"].astype(np.intp), found["j"].astype(np.intp), found["v"]
 
 
+def _greedy(
+    ii: NDArray[np.intp],
+    jj: NDArray[np.intp],
+    dd: NDArray[np.float64],
+    matched_track: NDArray[np.bool_],
+    matched_det: NDArray[np.bool_],
+) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+    """Greedy matching of tracks to detections over the pairs ``(ii[k], jj[k])`` at
+    distance ``dd[k]`` [m]: the pairs taken (track rows, detection indices) in the order
+    taken, marked in ``matched_track`` and ``matched_det``.
+
+    The pairs go closest first (ties in track, then detection order): greedy takes a
+    pair when neither end is taken by a closer one. In rounds: each pair that comes
+    first for both of its ends is the one greedy takes. The first round (each end the
+    other's nearest) is taken whatever was marked before; later rounds only among ends
+    still free.
+    """
+    # Sorted by track and detection, then stably by distance (as a lexsort of the three).
+    order = np.argsort(ii * len(matched_det) + jj)
+    order = order[np.argsort(dd[order], kind="stable")]
+    ii, jj = ii[order], jj[order]
+    rows: list[NDArray[np.intp]] = []
+    cols: list[NDArray[np.intp]] = []
+    rounds = 0
+    while len(ii):
+        if rounds:
+            free = ~matched_track[ii] & ~matched_det[jj]
+            ii, jj = ii[free], jj[free]
+            if not len(ii):
+                break
+        rounds += 1
+        both = _first_of(ii, len(matched_track)) & _first_of(jj, len(matched_det))
+        taken_i, taken_j = ii[both], jj[both]
+        matched_track[taken_i] = True
+        matched_det[taken_j] = True
+        rows.append(taken_i)
+        cols.append(taken_j)
+        if rounds == 1:
+            ii, jj = ii[~both], jj[~both]
+    if not rows:
+        return np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp)
+    return np.concatenate(rows), np.concatenate(cols)
+
+
 def _pairs(rows: NDArray[np.float64]) -> tuple[tuple[float, float], ...]:
     """The rows of an (N, 2) array as pairs of floats."""
-    return cast("tuple[tuple[float, float], ...]", tuple(map(tuple, rows.tolist())))
+    x, y = rows.T.tolist()
+    return tuple(zip(x, y, strict=True))
 
 
 def _first_of(ends: NDArray[np.intp], n: int) -> NDArray[np.bool_]:
@@ -313,33 +374,11 @@ class Tracker:
         matched_track = np.zeros(n_tracks, dtype=bool)
         matched_det = np.zeros(n_det, dtype=bool)
         self._absorb(centres, trusted, t, matched_track, matched_det)
-        moved: list[tuple[int, int]] = []  # (track, detection), in the order taken
         if n_tracks and n_det:
-            # The pairs within the gate, closest first (ties in track, then detection
-            # order): greedy takes a pair when neither end is taken by a closer one.
             ii, jj, dd = _pairs_within(self.centres, centres, p.gate)
-            order = np.lexsort((jj, ii, dd))
-            ii, jj = ii[order], jj[order]
-            # In rounds: each pair that comes first for both of its ends is the one greedy
-            # takes. The first round (each end the other's nearest) is taken whatever was
-            # absorbed above; later rounds only among ends still free.
-            rounds = 0
-            while len(ii):
-                if rounds:
-                    free = ~matched_track[ii] & ~matched_det[jj]
-                    ii, jj = ii[free], jj[free]
-                    if not len(ii):
-                        break
-                rounds += 1
-                both = _first_of(ii, n_tracks) & _first_of(jj, n_det)
-                matched_track[ii[both]] = True
-                matched_det[jj[both]] = True
-                moved.extend(zip(ii[both].tolist(), jj[both].tolist(), strict=True))
-                if rounds == 1:
-                    ii, jj = ii[~both], jj[~both]
-        if moved:
-            rows, cols = (np.asarray(v, dtype=np.intp) for v in zip(*moved, strict=True))
-            self._move(rows, centres[cols], radii[cols], trusted[cols], t)
+            rows, cols = _greedy(ii, jj, dd, matched_track, matched_det)
+            if len(rows):
+                self._move(rows, centres[cols], radii[cols], trusted[cols], t)
         keep = matched_track | ((t - self.seen <= p.memory) & ~self._in_view(scan))
         fresh = np.flatnonzero(~matched_det)
         history = np.full((len(fresh), self._ring, 3), -np.inf)
