@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 from iapf.core.control import Command
 from iapf.sim.laser_sight import LaserSight, MapParams, ScanMap
 from iapf.sim.loop import simulate
-from iapf.sim.perception import PerceptionParams, Tracker, _first_of, circles
+from iapf.sim.perception import PerceptionParams, Tracker, _first_of, _greedy, circles
 from iapf.sim.plant import KinematicPlant
 from iapf.world.lidar import Scan
 from iapf.world.scenario import Scenario, load_scenario, scenario_from_mapping
@@ -262,3 +262,28 @@ def test_a_scan_s_points_are_computed_once_and_cannot_be_changed() -> None:
     assert pts.ravel().tolist() == pytest.approx([1.0, 2.0, 3.0, -1.0])
     with pytest.raises(ValueError, match="read-only"):
         pts[0, 0] = 5.0
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    st.dictionaries(
+        st.tuples(st.integers(0, 6), st.integers(0, 6)),
+        st.sampled_from([0.0, 0.05, 0.1, 0.1, 0.2, 0.3]),  # ties on purpose
+        max_size=30,
+    )
+)
+def test_matching_takes_the_closest_free_pairs_first(pairs: dict[tuple[int, int], float]) -> None:
+    ii = np.asarray([i for i, _ in pairs], dtype=np.intp)
+    jj = np.asarray([j for _, j in pairs], dtype=np.intp)
+    dd = np.asarray(list(pairs.values()), dtype=float)
+    tracks, dets = np.zeros(7, dtype=bool), np.zeros(7, dtype=bool)
+    rows, cols = _greedy(ii, jj, dd, tracks, dets)
+    # One pair at a time, closest first (ties in track, then detection order).
+    taken: set[tuple[int, int]] = set()
+    for (i, j), _ in sorted(pairs.items(), key=lambda kv: (kv[1], kv[0])):
+        if all(i != a and j != b for a, b in taken):
+            taken.add((i, j))
+    assert set(zip(rows.tolist(), cols.tolist(), strict=True)) == taken
+    assert len(rows) == len(taken)
+    assert tracks.tolist() == [any(i == a for a, _ in taken) for i in range(7)]
+    assert dets.tolist() == [any(j == b for _, b in taken) for j in range(7)]

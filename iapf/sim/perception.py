@@ -99,11 +99,19 @@ def _split(
     """:func:`_clustered`, with the distance from each return to the next (M - 1,) [m]."""
     beam = scan.returns
     pts = scan.points()
-    step = np.hypot(*np.diff(pts, axis=0).T)
-    breaks = (np.diff(beam) > 1) | (step > gap)
+    step = np.hypot(*(pts[1:] - pts[:-1]).T)
+    breaks = (beam[1:] - beam[:-1] > 1) | (step > gap)
     starts = np.flatnonzero(np.concatenate([[len(beam) > 0], breaks]))
     ends = np.concatenate([starts[1:], [len(beam)]]).astype(np.intp)
     return pts, step, starts, ends
+
+
+def _columns(x: NDArray[np.float64], y: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The array (N, 2) of columns ``x`` and ``y`` (N,) (``np.stack`` on the last axis)."""
+    out = np.empty((len(x), 2))
+    out[:, 0] = x
+    out[:, 1] = y
+    return out
 
 
 def _ranges(starts: NDArray[np.intp], sizes: NDArray[np.intp]) -> NDArray[np.intp]:
@@ -148,8 +156,8 @@ def _fits(
     r = np.sqrt(np.where(good, r2, 0.0))
     off = np.hypot(u - np.repeat(cu, sizes), v - np.repeat(cv, sizes)) - np.repeat(r, sizes)
     resid = np.sqrt(np.add.reduceat(off * off, first) / sizes)
-    centre = mean + np.stack([cu, cv], axis=-1)
-    return centre, np.stack([r, resid], axis=-1), good
+    centre = mean + _columns(cu, cv)
+    return centre, _columns(r, resid), good
 
 
 def circles(
@@ -240,9 +248,8 @@ def _pieces(
     start0 = np.concatenate([[True], (cluster[1:] != cluster[:-1]) | (piece[1:] != piece[:-1])])
     label = np.cumsum(start0) - 1
     count = np.bincount(label).astype(float)
-    centre = np.stack(
-        [np.bincount(label, group[:, 0]) / count, np.bincount(label, group[:, 1]) / count],
-        axis=-1,
+    centre = _columns(
+        np.bincount(label, group[:, 0]) / count, np.bincount(label, group[:, 1]) / count
     )
     # Each run's farthest return (its returns are consecutive).
     reach = np.maximum.reduceat(np.hypot(*(group - centre[label]).T), np.flatnonzero(start0))

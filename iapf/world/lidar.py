@@ -108,7 +108,9 @@ class Scan:
         x, y, yaw = self.origin
         a = self.angles[beams] + yaw
         r = self.ranges[beams]
-        pts = np.stack([x + r * np.cos(a), y + r * np.sin(a)], axis=-1)
+        pts = np.empty((len(beams), 2))
+        pts[:, 0] = x + r * np.cos(a)
+        pts[:, 1] = y + r * np.sin(a)
         pts.flags.writeable = False
         return pts
 
