@@ -386,7 +386,11 @@ class Tracker:
             rows, cols = _greedy(ii, jj, dd, matched_track, matched_det)
             if len(rows):
                 self._move(rows, centres[cols], radii[cols], trusted[cols], t)
-        keep = matched_track | ((t - self.seen <= p.memory) & ~self._in_view(scan))
+        # Kept: the matched tracks, and those seen lately that the laser did not look at.
+        keep = matched_track.copy()
+        recent = np.flatnonzero(~matched_track & (t - self.seen <= p.memory))
+        if len(recent):
+            keep[recent] = ~self._in_view(scan, recent)
         fresh = np.flatnonzero(~matched_det)
         history = np.full((len(fresh), self._ring, 3), -np.inf)
         history[:, 0, 0] = t
@@ -418,7 +422,8 @@ class Tracker:
         the track seen, without moving its centre to the piece's and its radius to the
         piece's. A piece inside several such circles is the first one's.
         """
-        fits = np.flatnonzero(self.fitted & ~self.velocities.any(axis=1))
+        moving = (self.velocities[:, 0] != 0.0) | (self.velocities[:, 1] != 0.0)
+        fits = np.flatnonzero(self.fitted & ~moving)
         pieces = np.flatnonzero(~trusted)
         if not len(fits) or not len(pieces):
             return
@@ -450,8 +455,10 @@ class Tracker:
         self.radii[rows] = radii
         self.seen[rows] = t
         self.fitted[rows] = trusted
-        self._history[rows, self._head[rows]] = np.column_stack([np.full(len(rows), t), centres])
-        self._head[rows] = (self._head[rows] + 1) % self._ring
+        head = self._head[rows]
+        self._history[rows, head, 0] = t
+        self._history[rows, head, 1:] = centres
+        self._head[rows] = (head + 1) % self._ring
         history = self._history[rows]
         stamps = np.where(t - history[..., 0] <= p.window, history[..., 0], np.inf)
         first = history[np.arange(len(rows)), stamps.argmin(axis=1)]
@@ -461,16 +468,15 @@ class Tracker:
         still = slow | (np.hypot(velocity[:, 0], velocity[:, 1]) <= p.moving_speed)
         self.velocities[rows] = np.where(still[:, None], 0.0, velocity)
 
-    def _in_view(self, scan: Scan) -> NDArray[np.bool_]:
-        """For each track, whether the laser looked at where it is (so it would have
-        seen it)."""
+    def _in_view(self, scan: Scan, rows: NDArray[np.intp]) -> NDArray[np.bool_]:
+        """For each of the tracks ``rows``, whether the laser looked at where it is (so
+        it would have seen it)."""
         x, y, yaw = scan.origin
-        dx, dy = self.centres[:, 0] - x, self.centres[:, 1] - y
+        centres, radii = self.centres[rows], self.radii[rows]
+        dx, dy = centres[:, 0] - x, centres[:, 1] - y
         d = np.hypot(dx, dy)
         bearing = (np.arctan2(dy, dx) - yaw + math.pi) % (2 * math.pi) - math.pi
-        looked = (d - self.radii <= self.lidar.range_max) & (
-            np.abs(bearing) <= 0.5 * self.lidar.fov
-        )
+        looked = (d - radii <= self.lidar.range_max) & (np.abs(bearing) <= 0.5 * self.lidar.fov)
         if not looked.any():
             return looked
         # The beam toward it: if it returned nearer than the track, the track may be
@@ -478,5 +484,5 @@ class Tracker:
         angles = scan.angles
         step = (angles[-1] - angles[0]) / max(len(angles) - 1, 1)
         k = np.clip(np.rint((bearing - angles[0]) / step), 0, len(angles) - 1).astype(np.intp)
-        seen: NDArray[np.bool_] = looked & ~(scan.ranges[k] < d - self.radii - self.params.gate)
+        seen: NDArray[np.bool_] = looked & ~(scan.ranges[k] < d - radii - self.params.gate)
         return seen
