@@ -255,6 +255,26 @@ def test_a_cell_is_occupied_once_at_its_second_return_and_in_key_order() -> None
     assert grid.add(_scan_at([])) == []
 
 
+@settings(max_examples=100, deadline=None)
+@given(
+    st.lists(
+        st.tuples(st.floats(-50.0, 50.0), st.floats(-50.0, 50.0)).filter(
+            lambda q: math.hypot(*q) > 1e-3
+        ),
+        min_size=1,
+        max_size=30,
+    )
+)
+def test_every_return_occupies_the_cell_that_holds_it(points: list[tuple[float, float]]) -> None:
+    """In every quadrant: a cell is (floor(x / cell), floor(y / cell)) of its returns."""
+    grid = ScanMap(MapParams(cell=0.05, hits=1))
+    scan = _scan_at(points)
+    new = grid.add(scan)
+    expected = {(math.floor(x / 0.05), math.floor(y / 0.05)) for x, y in scan.points().tolist()}
+    assert grid.occupied == expected
+    assert sorted(new) == sorted(expected)
+
+
 def test_a_scan_s_points_are_computed_once_and_cannot_be_changed() -> None:
     scan = _scan_at([(1.0, 2.0), (3.0, -1.0)])
     pts = scan.points()

@@ -103,7 +103,8 @@ class ScanMap:
         if not len(now):
             return []
         high = 1 << 31
-        rows, cols = (now >> 32).tolist(), (((now + high) & 0xFFFFFFFF) - high).tolist()
+        col = ((now + high) & 0xFFFFFFFF) - high  # key = row * 2^32 + col, |col| < 2^31
+        rows, cols = ((now - col) >> 32).tolist(), col.tolist()
         new = list(zip(rows, cols, strict=True))
         self.occupied.update(new)
         return new
