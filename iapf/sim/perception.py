@@ -195,10 +195,7 @@ def detections(
     tried = np.flatnonzero(whole)
     if len(tried):
         centre, size, good = _fits(pts, starts[tried], ends[tried])
-        # The bounds of radius and residual first, for all at once (as _trusted has them).
-        r, resid = size[:, 0], size[:, 1]
-        good &= (params.fit_min_radius <= r) & (r <= params.fit_max_radius)
-        good &= resid <= params.fit_residual
+        good &= _in_bounds(size, params)  # for all at once, before the per-fit checks
         kept: list[int] = []
         for n in np.flatnonzero(good).tolist():
             k = int(tried[n])
@@ -267,6 +264,16 @@ def _seen_through(centre: NDArray[np.float64], radius: float, scan: Scan, gap: f
     return bool(np.any(scan.ranges[looked] > enter[looked] + gap))
 
 
+def _in_bounds(size: NDArray[np.float64], params: PerceptionParams) -> NDArray[np.bool_]:
+    """Whether each fit's radius and RMS residual (``size`` (K, 2) [m]) lie within the
+    bounds a trusted fit needs."""
+    r, resid = size[:, 0], size[:, 1]
+    ok: NDArray[np.bool_] = (
+        (params.fit_min_radius <= r) & (r <= params.fit_max_radius) & (resid <= params.fit_residual)
+    )
+    return ok
+
+
 def _trusted(
     centre: NDArray[np.float64],
     size: NDArray[np.float64],
@@ -277,8 +284,7 @@ def _trusted(
     """Whether a circle fit (``centre``; ``size``: radius, RMS residual) stands for the
     cluster: radius and residual in bounds, and its centre beyond the returns as seen
     from the sensor (a convex side was seen)."""
-    r, resid = float(size[0]), float(size[1])
-    if not (params.fit_min_radius <= r <= params.fit_max_radius and resid <= params.fit_residual):
+    if not _in_bounds(size[None, :], params)[0]:
         return False
     seen = float(np.linalg.norm(pts.mean(axis=0) - sensor))
     return float(np.linalg.norm(centre - sensor)) > seen

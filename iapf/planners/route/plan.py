@@ -274,7 +274,7 @@ _BATCH = 16
 
 
 def _segments_clear(
-    a: FloatArray, ends: FloatArray, discs: Discs, step: float, cap: float = math.inf
+    a: FloatArray, ends: FloatArray, discs: Discs, step: float, cap: float
 ) -> FloatArray:
     """The least clearance [m] from ``discs`` over each segment from ``a`` to a row of
     ``ends`` (E, 2), sampled every ``step`` [m] or closer (both ends included); one past
